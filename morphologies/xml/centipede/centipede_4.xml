@@ -1,0 +1,73 @@
+<mujoco model="centipede_4">
+  <compiler angle="degree" inertiafromgeom="true" autolimits="true" />
+  <option timestep="0.01" integrator="RK4" />
+  <custom>
+    <text name="amorph_family" data="centipede" />
+  </custom>
+  <asset>
+    <texture name="grid" type="2d" builtin="checker" width="256" height="256" rgb1=".2 .3 .4" rgb2=".1 .15 .2" />
+    <material name="grid" texture="grid" texrepeat="20 20" reflectance=".1" />
+  </asset>
+  <default>
+    <joint limited="true" armature="1" damping="1" />
+    <geom density="25" friction="1.5 0.1 0.1" contype="1" conaffinity="0" condim="3" margin="0.01" />
+    <motor ctrlrange="-1 1" />
+  </default>
+  <worldbody>
+    <light name="sun" pos="0 0 4" dir="0 0 -1" directional="true" />
+    <geom name="floor" type="plane" size="50 50 0.1" material="grid" contype="1" conaffinity="1" friction="1.5 0.1 0.1" condim="3" />
+    <body name="torso_0" pos="0 0 0.75">
+      <joint name="root" type="free" limited="false" armature="0" damping="0" />
+      <geom name="torso_0" type="sphere" size="0.25" density="100" />
+      <body name="legbody_0" pos="0 -0.28 0">
+        <joint name="lefthip_0" type="hinge" axis="0 0 1" range="-40 40" />
+        <geom name="legGeom_0" type="capsule" size="0.08" fromto="0 0 0 0 -0.28 0" />
+        <body name="frontFoot_0" pos="0 -0.28 0">
+          <joint name="ankle_0" type="hinge" axis="1 0 0" range="30 100" />
+          <geom name="footGeom_0" type="capsule" size="0.08" fromto="0 0 0 0 -0.6 0" />
+        </body>
+      </body>
+      <body name="legbody_1" pos="0 0.28 0">
+        <joint name="righthip_1" type="hinge" axis="0 0 1" range="-40 40" />
+        <geom name="legGeom_1" type="capsule" size="0.08" fromto="0 0 0 0 0.28 0" />
+        <body name="frontFoot_1" pos="0 0.28 0">
+          <joint name="ankle_1" type="hinge" axis="-1 0 0" range="30 100" />
+          <geom name="footGeom_1" type="capsule" size="0.08" fromto="0 0 0 0 0.6 0" />
+        </body>
+      </body>
+      <body name="torso_1" pos="0.5 0 0">
+        <joint name="body_1" type="hinge" axis="0 0 1" pos="-0.25 0 0" range="-20 20" />
+        <joint name="bodyupdown_1" type="hinge" axis="0 1 0" pos="-0.25 0 0" range="-10 30" />
+        <geom name="torso_1" type="sphere" size="0.25" density="100" />
+        <body name="legbody_2" pos="0 -0.28 0">
+          <joint name="lefthip_2" type="hinge" axis="0 0 1" range="-40 40" />
+          <geom name="legGeom_2" type="capsule" size="0.08" fromto="0 0 0 0 -0.28 0" />
+          <body name="frontFoot_2" pos="0 -0.28 0">
+            <joint name="ankle_2" type="hinge" axis="1 0 0" range="30 100" />
+            <geom name="footGeom_2" type="capsule" size="0.08" fromto="0 0 0 0 -0.6 0" />
+          </body>
+        </body>
+        <body name="legbody_3" pos="0 0.28 0">
+          <joint name="righthip_3" type="hinge" axis="0 0 1" range="-40 40" />
+          <geom name="legGeom_3" type="capsule" size="0.08" fromto="0 0 0 0 0.28 0" />
+          <body name="frontFoot_3" pos="0 0.28 0">
+            <joint name="ankle_3" type="hinge" axis="-1 0 0" range="30 100" />
+            <geom name="footGeom_3" type="capsule" size="0.08" fromto="0 0 0 0 0.6 0" />
+          </body>
+        </body>
+      </body>
+    </body>
+  </worldbody>
+  <actuator>
+    <motor name="lefthip_0" joint="lefthip_0" gear="150" />
+    <motor name="ankle_0" joint="ankle_0" gear="150" />
+    <motor name="righthip_1" joint="righthip_1" gear="150" />
+    <motor name="ankle_1" joint="ankle_1" gear="150" />
+    <motor name="lefthip_2" joint="lefthip_2" gear="150" />
+    <motor name="ankle_2" joint="ankle_2" gear="150" />
+    <motor name="righthip_3" joint="righthip_3" gear="150" />
+    <motor name="ankle_3" joint="ankle_3" gear="150" />
+    <motor name="body_1" joint="body_1" gear="100" />
+    <motor name="bodyupdown_1" joint="bodyupdown_1" gear="100" />
+  </actuator>
+</mujoco>

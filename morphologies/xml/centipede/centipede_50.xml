@@ -1,0 +1,694 @@
+<mujoco model="centipede_50">
+  <compiler angle="degree" inertiafromgeom="true" autolimits="true" />
+  <option timestep="0.01" integrator="RK4" />
+  <custom>
+    <text name="amorph_family" data="centipede" />
+  </custom>
+  <asset>
+    <texture name="grid" type="2d" builtin="checker" width="256" height="256" rgb1=".2 .3 .4" rgb2=".1 .15 .2" />
+    <material name="grid" texture="grid" texrepeat="20 20" reflectance=".1" />
+  </asset>
+  <default>
+    <joint limited="true" armature="1" damping="1" />
+    <geom density="25" friction="1.5 0.1 0.1" contype="1" conaffinity="0" condim="3" margin="0.01" />
+    <motor ctrlrange="-1 1" />
+  </default>
+  <worldbody>
+    <light name="sun" pos="0 0 4" dir="0 0 -1" directional="true" />
+    <geom name="floor" type="plane" size="50 50 0.1" material="grid" contype="1" conaffinity="1" friction="1.5 0.1 0.1" condim="3" />
+    <body name="torso_0" pos="0 0 0.75">
+      <joint name="root" type="free" limited="false" armature="0" damping="0" />
+      <geom name="torso_0" type="sphere" size="0.25" density="100" />
+      <body name="legbody_0" pos="0 -0.28 0">
+        <joint name="lefthip_0" type="hinge" axis="0 0 1" range="-40 40" />
+        <geom name="legGeom_0" type="capsule" size="0.08" fromto="0 0 0 0 -0.28 0" />
+        <body name="frontFoot_0" pos="0 -0.28 0">
+          <joint name="ankle_0" type="hinge" axis="1 0 0" range="30 100" />
+          <geom name="footGeom_0" type="capsule" size="0.08" fromto="0 0 0 0 -0.6 0" />
+        </body>
+      </body>
+      <body name="legbody_1" pos="0 0.28 0">
+        <joint name="righthip_1" type="hinge" axis="0 0 1" range="-40 40" />
+        <geom name="legGeom_1" type="capsule" size="0.08" fromto="0 0 0 0 0.28 0" />
+        <body name="frontFoot_1" pos="0 0.28 0">
+          <joint name="ankle_1" type="hinge" axis="-1 0 0" range="30 100" />
+          <geom name="footGeom_1" type="capsule" size="0.08" fromto="0 0 0 0 0.6 0" />
+        </body>
+      </body>
+      <body name="torso_1" pos="0.5 0 0">
+        <joint name="body_1" type="hinge" axis="0 0 1" pos="-0.25 0 0" range="-20 20" />
+        <joint name="bodyupdown_1" type="hinge" axis="0 1 0" pos="-0.25 0 0" range="-10 30" />
+        <geom name="torso_1" type="sphere" size="0.25" density="100" />
+        <body name="legbody_2" pos="0 -0.28 0">
+          <joint name="lefthip_2" type="hinge" axis="0 0 1" range="-40 40" />
+          <geom name="legGeom_2" type="capsule" size="0.08" fromto="0 0 0 0 -0.28 0" />
+          <body name="frontFoot_2" pos="0 -0.28 0">
+            <joint name="ankle_2" type="hinge" axis="1 0 0" range="30 100" />
+            <geom name="footGeom_2" type="capsule" size="0.08" fromto="0 0 0 0 -0.6 0" />
+          </body>
+        </body>
+        <body name="legbody_3" pos="0 0.28 0">
+          <joint name="righthip_3" type="hinge" axis="0 0 1" range="-40 40" />
+          <geom name="legGeom_3" type="capsule" size="0.08" fromto="0 0 0 0 0.28 0" />
+          <body name="frontFoot_3" pos="0 0.28 0">
+            <joint name="ankle_3" type="hinge" axis="-1 0 0" range="30 100" />
+            <geom name="footGeom_3" type="capsule" size="0.08" fromto="0 0 0 0 0.6 0" />
+          </body>
+        </body>
+        <body name="torso_2" pos="0.5 0 0">
+          <joint name="body_2" type="hinge" axis="0 0 1" pos="-0.25 0 0" range="-20 20" />
+          <joint name="bodyupdown_2" type="hinge" axis="0 1 0" pos="-0.25 0 0" range="-10 30" />
+          <geom name="torso_2" type="sphere" size="0.25" density="100" />
+          <body name="legbody_4" pos="0 -0.28 0">
+            <joint name="lefthip_4" type="hinge" axis="0 0 1" range="-40 40" />
+            <geom name="legGeom_4" type="capsule" size="0.08" fromto="0 0 0 0 -0.28 0" />
+            <body name="frontFoot_4" pos="0 -0.28 0">
+              <joint name="ankle_4" type="hinge" axis="1 0 0" range="30 100" />
+              <geom name="footGeom_4" type="capsule" size="0.08" fromto="0 0 0 0 -0.6 0" />
+            </body>
+          </body>
+          <body name="legbody_5" pos="0 0.28 0">
+            <joint name="righthip_5" type="hinge" axis="0 0 1" range="-40 40" />
+            <geom name="legGeom_5" type="capsule" size="0.08" fromto="0 0 0 0 0.28 0" />
+            <body name="frontFoot_5" pos="0 0.28 0">
+              <joint name="ankle_5" type="hinge" axis="-1 0 0" range="30 100" />
+              <geom name="footGeom_5" type="capsule" size="0.08" fromto="0 0 0 0 0.6 0" />
+            </body>
+          </body>
+          <body name="torso_3" pos="0.5 0 0">
+            <joint name="body_3" type="hinge" axis="0 0 1" pos="-0.25 0 0" range="-20 20" />
+            <joint name="bodyupdown_3" type="hinge" axis="0 1 0" pos="-0.25 0 0" range="-10 30" />
+            <geom name="torso_3" type="sphere" size="0.25" density="100" />
+            <body name="legbody_6" pos="0 -0.28 0">
+              <joint name="lefthip_6" type="hinge" axis="0 0 1" range="-40 40" />
+              <geom name="legGeom_6" type="capsule" size="0.08" fromto="0 0 0 0 -0.28 0" />
+              <body name="frontFoot_6" pos="0 -0.28 0">
+                <joint name="ankle_6" type="hinge" axis="1 0 0" range="30 100" />
+                <geom name="footGeom_6" type="capsule" size="0.08" fromto="0 0 0 0 -0.6 0" />
+              </body>
+            </body>
+            <body name="legbody_7" pos="0 0.28 0">
+              <joint name="righthip_7" type="hinge" axis="0 0 1" range="-40 40" />
+              <geom name="legGeom_7" type="capsule" size="0.08" fromto="0 0 0 0 0.28 0" />
+              <body name="frontFoot_7" pos="0 0.28 0">
+                <joint name="ankle_7" type="hinge" axis="-1 0 0" range="30 100" />
+                <geom name="footGeom_7" type="capsule" size="0.08" fromto="0 0 0 0 0.6 0" />
+              </body>
+            </body>
+            <body name="torso_4" pos="0.5 0 0">
+              <joint name="body_4" type="hinge" axis="0 0 1" pos="-0.25 0 0" range="-20 20" />
+              <joint name="bodyupdown_4" type="hinge" axis="0 1 0" pos="-0.25 0 0" range="-10 30" />
+              <geom name="torso_4" type="sphere" size="0.25" density="100" />
+              <body name="legbody_8" pos="0 -0.28 0">
+                <joint name="lefthip_8" type="hinge" axis="0 0 1" range="-40 40" />
+                <geom name="legGeom_8" type="capsule" size="0.08" fromto="0 0 0 0 -0.28 0" />
+                <body name="frontFoot_8" pos="0 -0.28 0">
+                  <joint name="ankle_8" type="hinge" axis="1 0 0" range="30 100" />
+                  <geom name="footGeom_8" type="capsule" size="0.08" fromto="0 0 0 0 -0.6 0" />
+                </body>
+              </body>
+              <body name="legbody_9" pos="0 0.28 0">
+                <joint name="righthip_9" type="hinge" axis="0 0 1" range="-40 40" />
+                <geom name="legGeom_9" type="capsule" size="0.08" fromto="0 0 0 0 0.28 0" />
+                <body name="frontFoot_9" pos="0 0.28 0">
+                  <joint name="ankle_9" type="hinge" axis="-1 0 0" range="30 100" />
+                  <geom name="footGeom_9" type="capsule" size="0.08" fromto="0 0 0 0 0.6 0" />
+                </body>
+              </body>
+              <body name="torso_5" pos="0.5 0 0">
+                <joint name="body_5" type="hinge" axis="0 0 1" pos="-0.25 0 0" range="-20 20" />
+                <joint name="bodyupdown_5" type="hinge" axis="0 1 0" pos="-0.25 0 0" range="-10 30" />
+                <geom name="torso_5" type="sphere" size="0.25" density="100" />
+                <body name="legbody_10" pos="0 -0.28 0">
+                  <joint name="lefthip_10" type="hinge" axis="0 0 1" range="-40 40" />
+                  <geom name="legGeom_10" type="capsule" size="0.08" fromto="0 0 0 0 -0.28 0" />
+                  <body name="frontFoot_10" pos="0 -0.28 0">
+                    <joint name="ankle_10" type="hinge" axis="1 0 0" range="30 100" />
+                    <geom name="footGeom_10" type="capsule" size="0.08" fromto="0 0 0 0 -0.6 0" />
+                  </body>
+                </body>
+                <body name="legbody_11" pos="0 0.28 0">
+                  <joint name="righthip_11" type="hinge" axis="0 0 1" range="-40 40" />
+                  <geom name="legGeom_11" type="capsule" size="0.08" fromto="0 0 0 0 0.28 0" />
+                  <body name="frontFoot_11" pos="0 0.28 0">
+                    <joint name="ankle_11" type="hinge" axis="-1 0 0" range="30 100" />
+                    <geom name="footGeom_11" type="capsule" size="0.08" fromto="0 0 0 0 0.6 0" />
+                  </body>
+                </body>
+                <body name="torso_6" pos="0.5 0 0">
+                  <joint name="body_6" type="hinge" axis="0 0 1" pos="-0.25 0 0" range="-20 20" />
+                  <joint name="bodyupdown_6" type="hinge" axis="0 1 0" pos="-0.25 0 0" range="-10 30" />
+                  <geom name="torso_6" type="sphere" size="0.25" density="100" />
+                  <body name="legbody_12" pos="0 -0.28 0">
+                    <joint name="lefthip_12" type="hinge" axis="0 0 1" range="-40 40" />
+                    <geom name="legGeom_12" type="capsule" size="0.08" fromto="0 0 0 0 -0.28 0" />
+                    <body name="frontFoot_12" pos="0 -0.28 0">
+                      <joint name="ankle_12" type="hinge" axis="1 0 0" range="30 100" />
+                      <geom name="footGeom_12" type="capsule" size="0.08" fromto="0 0 0 0 -0.6 0" />
+                    </body>
+                  </body>
+                  <body name="legbody_13" pos="0 0.28 0">
+                    <joint name="righthip_13" type="hinge" axis="0 0 1" range="-40 40" />
+                    <geom name="legGeom_13" type="capsule" size="0.08" fromto="0 0 0 0 0.28 0" />
+                    <body name="frontFoot_13" pos="0 0.28 0">
+                      <joint name="ankle_13" type="hinge" axis="-1 0 0" range="30 100" />
+                      <geom name="footGeom_13" type="capsule" size="0.08" fromto="0 0 0 0 0.6 0" />
+                    </body>
+                  </body>
+                  <body name="torso_7" pos="0.5 0 0">
+                    <joint name="body_7" type="hinge" axis="0 0 1" pos="-0.25 0 0" range="-20 20" />
+                    <joint name="bodyupdown_7" type="hinge" axis="0 1 0" pos="-0.25 0 0" range="-10 30" />
+                    <geom name="torso_7" type="sphere" size="0.25" density="100" />
+                    <body name="legbody_14" pos="0 -0.28 0">
+                      <joint name="lefthip_14" type="hinge" axis="0 0 1" range="-40 40" />
+                      <geom name="legGeom_14" type="capsule" size="0.08" fromto="0 0 0 0 -0.28 0" />
+                      <body name="frontFoot_14" pos="0 -0.28 0">
+                        <joint name="ankle_14" type="hinge" axis="1 0 0" range="30 100" />
+                        <geom name="footGeom_14" type="capsule" size="0.08" fromto="0 0 0 0 -0.6 0" />
+                      </body>
+                    </body>
+                    <body name="legbody_15" pos="0 0.28 0">
+                      <joint name="righthip_15" type="hinge" axis="0 0 1" range="-40 40" />
+                      <geom name="legGeom_15" type="capsule" size="0.08" fromto="0 0 0 0 0.28 0" />
+                      <body name="frontFoot_15" pos="0 0.28 0">
+                        <joint name="ankle_15" type="hinge" axis="-1 0 0" range="30 100" />
+                        <geom name="footGeom_15" type="capsule" size="0.08" fromto="0 0 0 0 0.6 0" />
+                      </body>
+                    </body>
+                    <body name="torso_8" pos="0.5 0 0">
+                      <joint name="body_8" type="hinge" axis="0 0 1" pos="-0.25 0 0" range="-20 20" />
+                      <joint name="bodyupdown_8" type="hinge" axis="0 1 0" pos="-0.25 0 0" range="-10 30" />
+                      <geom name="torso_8" type="sphere" size="0.25" density="100" />
+                      <body name="legbody_16" pos="0 -0.28 0">
+                        <joint name="lefthip_16" type="hinge" axis="0 0 1" range="-40 40" />
+                        <geom name="legGeom_16" type="capsule" size="0.08" fromto="0 0 0 0 -0.28 0" />
+                        <body name="frontFoot_16" pos="0 -0.28 0">
+                          <joint name="ankle_16" type="hinge" axis="1 0 0" range="30 100" />
+                          <geom name="footGeom_16" type="capsule" size="0.08" fromto="0 0 0 0 -0.6 0" />
+                        </body>
+                      </body>
+                      <body name="legbody_17" pos="0 0.28 0">
+                        <joint name="righthip_17" type="hinge" axis="0 0 1" range="-40 40" />
+                        <geom name="legGeom_17" type="capsule" size="0.08" fromto="0 0 0 0 0.28 0" />
+                        <body name="frontFoot_17" pos="0 0.28 0">
+                          <joint name="ankle_17" type="hinge" axis="-1 0 0" range="30 100" />
+                          <geom name="footGeom_17" type="capsule" size="0.08" fromto="0 0 0 0 0.6 0" />
+                        </body>
+                      </body>
+                      <body name="torso_9" pos="0.5 0 0">
+                        <joint name="body_9" type="hinge" axis="0 0 1" pos="-0.25 0 0" range="-20 20" />
+                        <joint name="bodyupdown_9" type="hinge" axis="0 1 0" pos="-0.25 0 0" range="-10 30" />
+                        <geom name="torso_9" type="sphere" size="0.25" density="100" />
+                        <body name="legbody_18" pos="0 -0.28 0">
+                          <joint name="lefthip_18" type="hinge" axis="0 0 1" range="-40 40" />
+                          <geom name="legGeom_18" type="capsule" size="0.08" fromto="0 0 0 0 -0.28 0" />
+                          <body name="frontFoot_18" pos="0 -0.28 0">
+                            <joint name="ankle_18" type="hinge" axis="1 0 0" range="30 100" />
+                            <geom name="footGeom_18" type="capsule" size="0.08" fromto="0 0 0 0 -0.6 0" />
+                          </body>
+                        </body>
+                        <body name="legbody_19" pos="0 0.28 0">
+                          <joint name="righthip_19" type="hinge" axis="0 0 1" range="-40 40" />
+                          <geom name="legGeom_19" type="capsule" size="0.08" fromto="0 0 0 0 0.28 0" />
+                          <body name="frontFoot_19" pos="0 0.28 0">
+                            <joint name="ankle_19" type="hinge" axis="-1 0 0" range="30 100" />
+                            <geom name="footGeom_19" type="capsule" size="0.08" fromto="0 0 0 0 0.6 0" />
+                          </body>
+                        </body>
+                        <body name="torso_10" pos="0.5 0 0">
+                          <joint name="body_10" type="hinge" axis="0 0 1" pos="-0.25 0 0" range="-20 20" />
+                          <joint name="bodyupdown_10" type="hinge" axis="0 1 0" pos="-0.25 0 0" range="-10 30" />
+                          <geom name="torso_10" type="sphere" size="0.25" density="100" />
+                          <body name="legbody_20" pos="0 -0.28 0">
+                            <joint name="lefthip_20" type="hinge" axis="0 0 1" range="-40 40" />
+                            <geom name="legGeom_20" type="capsule" size="0.08" fromto="0 0 0 0 -0.28 0" />
+                            <body name="frontFoot_20" pos="0 -0.28 0">
+                              <joint name="ankle_20" type="hinge" axis="1 0 0" range="30 100" />
+                              <geom name="footGeom_20" type="capsule" size="0.08" fromto="0 0 0 0 -0.6 0" />
+                            </body>
+                          </body>
+                          <body name="legbody_21" pos="0 0.28 0">
+                            <joint name="righthip_21" type="hinge" axis="0 0 1" range="-40 40" />
+                            <geom name="legGeom_21" type="capsule" size="0.08" fromto="0 0 0 0 0.28 0" />
+                            <body name="frontFoot_21" pos="0 0.28 0">
+                              <joint name="ankle_21" type="hinge" axis="-1 0 0" range="30 100" />
+                              <geom name="footGeom_21" type="capsule" size="0.08" fromto="0 0 0 0 0.6 0" />
+                            </body>
+                          </body>
+                          <body name="torso_11" pos="0.5 0 0">
+                            <joint name="body_11" type="hinge" axis="0 0 1" pos="-0.25 0 0" range="-20 20" />
+                            <joint name="bodyupdown_11" type="hinge" axis="0 1 0" pos="-0.25 0 0" range="-10 30" />
+                            <geom name="torso_11" type="sphere" size="0.25" density="100" />
+                            <body name="legbody_22" pos="0 -0.28 0">
+                              <joint name="lefthip_22" type="hinge" axis="0 0 1" range="-40 40" />
+                              <geom name="legGeom_22" type="capsule" size="0.08" fromto="0 0 0 0 -0.28 0" />
+                              <body name="frontFoot_22" pos="0 -0.28 0">
+                                <joint name="ankle_22" type="hinge" axis="1 0 0" range="30 100" />
+                                <geom name="footGeom_22" type="capsule" size="0.08" fromto="0 0 0 0 -0.6 0" />
+                              </body>
+                            </body>
+                            <body name="legbody_23" pos="0 0.28 0">
+                              <joint name="righthip_23" type="hinge" axis="0 0 1" range="-40 40" />
+                              <geom name="legGeom_23" type="capsule" size="0.08" fromto="0 0 0 0 0.28 0" />
+                              <body name="frontFoot_23" pos="0 0.28 0">
+                                <joint name="ankle_23" type="hinge" axis="-1 0 0" range="30 100" />
+                                <geom name="footGeom_23" type="capsule" size="0.08" fromto="0 0 0 0 0.6 0" />
+                              </body>
+                            </body>
+                            <body name="torso_12" pos="0.5 0 0">
+                              <joint name="body_12" type="hinge" axis="0 0 1" pos="-0.25 0 0" range="-20 20" />
+                              <joint name="bodyupdown_12" type="hinge" axis="0 1 0" pos="-0.25 0 0" range="-10 30" />
+                              <geom name="torso_12" type="sphere" size="0.25" density="100" />
+                              <body name="legbody_24" pos="0 -0.28 0">
+                                <joint name="lefthip_24" type="hinge" axis="0 0 1" range="-40 40" />
+                                <geom name="legGeom_24" type="capsule" size="0.08" fromto="0 0 0 0 -0.28 0" />
+                                <body name="frontFoot_24" pos="0 -0.28 0">
+                                  <joint name="ankle_24" type="hinge" axis="1 0 0" range="30 100" />
+                                  <geom name="footGeom_24" type="capsule" size="0.08" fromto="0 0 0 0 -0.6 0" />
+                                </body>
+                              </body>
+                              <body name="legbody_25" pos="0 0.28 0">
+                                <joint name="righthip_25" type="hinge" axis="0 0 1" range="-40 40" />
+                                <geom name="legGeom_25" type="capsule" size="0.08" fromto="0 0 0 0 0.28 0" />
+                                <body name="frontFoot_25" pos="0 0.28 0">
+                                  <joint name="ankle_25" type="hinge" axis="-1 0 0" range="30 100" />
+                                  <geom name="footGeom_25" type="capsule" size="0.08" fromto="0 0 0 0 0.6 0" />
+                                </body>
+                              </body>
+                              <body name="torso_13" pos="0.5 0 0">
+                                <joint name="body_13" type="hinge" axis="0 0 1" pos="-0.25 0 0" range="-20 20" />
+                                <joint name="bodyupdown_13" type="hinge" axis="0 1 0" pos="-0.25 0 0" range="-10 30" />
+                                <geom name="torso_13" type="sphere" size="0.25" density="100" />
+                                <body name="legbody_26" pos="0 -0.28 0">
+                                  <joint name="lefthip_26" type="hinge" axis="0 0 1" range="-40 40" />
+                                  <geom name="legGeom_26" type="capsule" size="0.08" fromto="0 0 0 0 -0.28 0" />
+                                  <body name="frontFoot_26" pos="0 -0.28 0">
+                                    <joint name="ankle_26" type="hinge" axis="1 0 0" range="30 100" />
+                                    <geom name="footGeom_26" type="capsule" size="0.08" fromto="0 0 0 0 -0.6 0" />
+                                  </body>
+                                </body>
+                                <body name="legbody_27" pos="0 0.28 0">
+                                  <joint name="righthip_27" type="hinge" axis="0 0 1" range="-40 40" />
+                                  <geom name="legGeom_27" type="capsule" size="0.08" fromto="0 0 0 0 0.28 0" />
+                                  <body name="frontFoot_27" pos="0 0.28 0">
+                                    <joint name="ankle_27" type="hinge" axis="-1 0 0" range="30 100" />
+                                    <geom name="footGeom_27" type="capsule" size="0.08" fromto="0 0 0 0 0.6 0" />
+                                  </body>
+                                </body>
+                                <body name="torso_14" pos="0.5 0 0">
+                                  <joint name="body_14" type="hinge" axis="0 0 1" pos="-0.25 0 0" range="-20 20" />
+                                  <joint name="bodyupdown_14" type="hinge" axis="0 1 0" pos="-0.25 0 0" range="-10 30" />
+                                  <geom name="torso_14" type="sphere" size="0.25" density="100" />
+                                  <body name="legbody_28" pos="0 -0.28 0">
+                                    <joint name="lefthip_28" type="hinge" axis="0 0 1" range="-40 40" />
+                                    <geom name="legGeom_28" type="capsule" size="0.08" fromto="0 0 0 0 -0.28 0" />
+                                    <body name="frontFoot_28" pos="0 -0.28 0">
+                                      <joint name="ankle_28" type="hinge" axis="1 0 0" range="30 100" />
+                                      <geom name="footGeom_28" type="capsule" size="0.08" fromto="0 0 0 0 -0.6 0" />
+                                    </body>
+                                  </body>
+                                  <body name="legbody_29" pos="0 0.28 0">
+                                    <joint name="righthip_29" type="hinge" axis="0 0 1" range="-40 40" />
+                                    <geom name="legGeom_29" type="capsule" size="0.08" fromto="0 0 0 0 0.28 0" />
+                                    <body name="frontFoot_29" pos="0 0.28 0">
+                                      <joint name="ankle_29" type="hinge" axis="-1 0 0" range="30 100" />
+                                      <geom name="footGeom_29" type="capsule" size="0.08" fromto="0 0 0 0 0.6 0" />
+                                    </body>
+                                  </body>
+                                  <body name="torso_15" pos="0.5 0 0">
+                                    <joint name="body_15" type="hinge" axis="0 0 1" pos="-0.25 0 0" range="-20 20" />
+                                    <joint name="bodyupdown_15" type="hinge" axis="0 1 0" pos="-0.25 0 0" range="-10 30" />
+                                    <geom name="torso_15" type="sphere" size="0.25" density="100" />
+                                    <body name="legbody_30" pos="0 -0.28 0">
+                                      <joint name="lefthip_30" type="hinge" axis="0 0 1" range="-40 40" />
+                                      <geom name="legGeom_30" type="capsule" size="0.08" fromto="0 0 0 0 -0.28 0" />
+                                      <body name="frontFoot_30" pos="0 -0.28 0">
+                                        <joint name="ankle_30" type="hinge" axis="1 0 0" range="30 100" />
+                                        <geom name="footGeom_30" type="capsule" size="0.08" fromto="0 0 0 0 -0.6 0" />
+                                      </body>
+                                    </body>
+                                    <body name="legbody_31" pos="0 0.28 0">
+                                      <joint name="righthip_31" type="hinge" axis="0 0 1" range="-40 40" />
+                                      <geom name="legGeom_31" type="capsule" size="0.08" fromto="0 0 0 0 0.28 0" />
+                                      <body name="frontFoot_31" pos="0 0.28 0">
+                                        <joint name="ankle_31" type="hinge" axis="-1 0 0" range="30 100" />
+                                        <geom name="footGeom_31" type="capsule" size="0.08" fromto="0 0 0 0 0.6 0" />
+                                      </body>
+                                    </body>
+                                    <body name="torso_16" pos="0.5 0 0">
+                                      <joint name="body_16" type="hinge" axis="0 0 1" pos="-0.25 0 0" range="-20 20" />
+                                      <joint name="bodyupdown_16" type="hinge" axis="0 1 0" pos="-0.25 0 0" range="-10 30" />
+                                      <geom name="torso_16" type="sphere" size="0.25" density="100" />
+                                      <body name="legbody_32" pos="0 -0.28 0">
+                                        <joint name="lefthip_32" type="hinge" axis="0 0 1" range="-40 40" />
+                                        <geom name="legGeom_32" type="capsule" size="0.08" fromto="0 0 0 0 -0.28 0" />
+                                        <body name="frontFoot_32" pos="0 -0.28 0">
+                                          <joint name="ankle_32" type="hinge" axis="1 0 0" range="30 100" />
+                                          <geom name="footGeom_32" type="capsule" size="0.08" fromto="0 0 0 0 -0.6 0" />
+                                        </body>
+                                      </body>
+                                      <body name="legbody_33" pos="0 0.28 0">
+                                        <joint name="righthip_33" type="hinge" axis="0 0 1" range="-40 40" />
+                                        <geom name="legGeom_33" type="capsule" size="0.08" fromto="0 0 0 0 0.28 0" />
+                                        <body name="frontFoot_33" pos="0 0.28 0">
+                                          <joint name="ankle_33" type="hinge" axis="-1 0 0" range="30 100" />
+                                          <geom name="footGeom_33" type="capsule" size="0.08" fromto="0 0 0 0 0.6 0" />
+                                        </body>
+                                      </body>
+                                      <body name="torso_17" pos="0.5 0 0">
+                                        <joint name="body_17" type="hinge" axis="0 0 1" pos="-0.25 0 0" range="-20 20" />
+                                        <joint name="bodyupdown_17" type="hinge" axis="0 1 0" pos="-0.25 0 0" range="-10 30" />
+                                        <geom name="torso_17" type="sphere" size="0.25" density="100" />
+                                        <body name="legbody_34" pos="0 -0.28 0">
+                                          <joint name="lefthip_34" type="hinge" axis="0 0 1" range="-40 40" />
+                                          <geom name="legGeom_34" type="capsule" size="0.08" fromto="0 0 0 0 -0.28 0" />
+                                          <body name="frontFoot_34" pos="0 -0.28 0">
+                                            <joint name="ankle_34" type="hinge" axis="1 0 0" range="30 100" />
+                                            <geom name="footGeom_34" type="capsule" size="0.08" fromto="0 0 0 0 -0.6 0" />
+                                          </body>
+                                        </body>
+                                        <body name="legbody_35" pos="0 0.28 0">
+                                          <joint name="righthip_35" type="hinge" axis="0 0 1" range="-40 40" />
+                                          <geom name="legGeom_35" type="capsule" size="0.08" fromto="0 0 0 0 0.28 0" />
+                                          <body name="frontFoot_35" pos="0 0.28 0">
+                                            <joint name="ankle_35" type="hinge" axis="-1 0 0" range="30 100" />
+                                            <geom name="footGeom_35" type="capsule" size="0.08" fromto="0 0 0 0 0.6 0" />
+                                          </body>
+                                        </body>
+                                        <body name="torso_18" pos="0.5 0 0">
+                                          <joint name="body_18" type="hinge" axis="0 0 1" pos="-0.25 0 0" range="-20 20" />
+                                          <joint name="bodyupdown_18" type="hinge" axis="0 1 0" pos="-0.25 0 0" range="-10 30" />
+                                          <geom name="torso_18" type="sphere" size="0.25" density="100" />
+                                          <body name="legbody_36" pos="0 -0.28 0">
+                                            <joint name="lefthip_36" type="hinge" axis="0 0 1" range="-40 40" />
+                                            <geom name="legGeom_36" type="capsule" size="0.08" fromto="0 0 0 0 -0.28 0" />
+                                            <body name="frontFoot_36" pos="0 -0.28 0">
+                                              <joint name="ankle_36" type="hinge" axis="1 0 0" range="30 100" />
+                                              <geom name="footGeom_36" type="capsule" size="0.08" fromto="0 0 0 0 -0.6 0" />
+                                            </body>
+                                          </body>
+                                          <body name="legbody_37" pos="0 0.28 0">
+                                            <joint name="righthip_37" type="hinge" axis="0 0 1" range="-40 40" />
+                                            <geom name="legGeom_37" type="capsule" size="0.08" fromto="0 0 0 0 0.28 0" />
+                                            <body name="frontFoot_37" pos="0 0.28 0">
+                                              <joint name="ankle_37" type="hinge" axis="-1 0 0" range="30 100" />
+                                              <geom name="footGeom_37" type="capsule" size="0.08" fromto="0 0 0 0 0.6 0" />
+                                            </body>
+                                          </body>
+                                          <body name="torso_19" pos="0.5 0 0">
+                                            <joint name="body_19" type="hinge" axis="0 0 1" pos="-0.25 0 0" range="-20 20" />
+                                            <joint name="bodyupdown_19" type="hinge" axis="0 1 0" pos="-0.25 0 0" range="-10 30" />
+                                            <geom name="torso_19" type="sphere" size="0.25" density="100" />
+                                            <body name="legbody_38" pos="0 -0.28 0">
+                                              <joint name="lefthip_38" type="hinge" axis="0 0 1" range="-40 40" />
+                                              <geom name="legGeom_38" type="capsule" size="0.08" fromto="0 0 0 0 -0.28 0" />
+                                              <body name="frontFoot_38" pos="0 -0.28 0">
+                                                <joint name="ankle_38" type="hinge" axis="1 0 0" range="30 100" />
+                                                <geom name="footGeom_38" type="capsule" size="0.08" fromto="0 0 0 0 -0.6 0" />
+                                              </body>
+                                            </body>
+                                            <body name="legbody_39" pos="0 0.28 0">
+                                              <joint name="righthip_39" type="hinge" axis="0 0 1" range="-40 40" />
+                                              <geom name="legGeom_39" type="capsule" size="0.08" fromto="0 0 0 0 0.28 0" />
+                                              <body name="frontFoot_39" pos="0 0.28 0">
+                                                <joint name="ankle_39" type="hinge" axis="-1 0 0" range="30 100" />
+                                                <geom name="footGeom_39" type="capsule" size="0.08" fromto="0 0 0 0 0.6 0" />
+                                              </body>
+                                            </body>
+                                            <body name="torso_20" pos="0.5 0 0">
+                                              <joint name="body_20" type="hinge" axis="0 0 1" pos="-0.25 0 0" range="-20 20" />
+                                              <joint name="bodyupdown_20" type="hinge" axis="0 1 0" pos="-0.25 0 0" range="-10 30" />
+                                              <geom name="torso_20" type="sphere" size="0.25" density="100" />
+                                              <body name="legbody_40" pos="0 -0.28 0">
+                                                <joint name="lefthip_40" type="hinge" axis="0 0 1" range="-40 40" />
+                                                <geom name="legGeom_40" type="capsule" size="0.08" fromto="0 0 0 0 -0.28 0" />
+                                                <body name="frontFoot_40" pos="0 -0.28 0">
+                                                  <joint name="ankle_40" type="hinge" axis="1 0 0" range="30 100" />
+                                                  <geom name="footGeom_40" type="capsule" size="0.08" fromto="0 0 0 0 -0.6 0" />
+                                                </body>
+                                              </body>
+                                              <body name="legbody_41" pos="0 0.28 0">
+                                                <joint name="righthip_41" type="hinge" axis="0 0 1" range="-40 40" />
+                                                <geom name="legGeom_41" type="capsule" size="0.08" fromto="0 0 0 0 0.28 0" />
+                                                <body name="frontFoot_41" pos="0 0.28 0">
+                                                  <joint name="ankle_41" type="hinge" axis="-1 0 0" range="30 100" />
+                                                  <geom name="footGeom_41" type="capsule" size="0.08" fromto="0 0 0 0 0.6 0" />
+                                                </body>
+                                              </body>
+                                              <body name="torso_21" pos="0.5 0 0">
+                                                <joint name="body_21" type="hinge" axis="0 0 1" pos="-0.25 0 0" range="-20 20" />
+                                                <joint name="bodyupdown_21" type="hinge" axis="0 1 0" pos="-0.25 0 0" range="-10 30" />
+                                                <geom name="torso_21" type="sphere" size="0.25" density="100" />
+                                                <body name="legbody_42" pos="0 -0.28 0">
+                                                  <joint name="lefthip_42" type="hinge" axis="0 0 1" range="-40 40" />
+                                                  <geom name="legGeom_42" type="capsule" size="0.08" fromto="0 0 0 0 -0.28 0" />
+                                                  <body name="frontFoot_42" pos="0 -0.28 0">
+                                                    <joint name="ankle_42" type="hinge" axis="1 0 0" range="30 100" />
+                                                    <geom name="footGeom_42" type="capsule" size="0.08" fromto="0 0 0 0 -0.6 0" />
+                                                  </body>
+                                                </body>
+                                                <body name="legbody_43" pos="0 0.28 0">
+                                                  <joint name="righthip_43" type="hinge" axis="0 0 1" range="-40 40" />
+                                                  <geom name="legGeom_43" type="capsule" size="0.08" fromto="0 0 0 0 0.28 0" />
+                                                  <body name="frontFoot_43" pos="0 0.28 0">
+                                                    <joint name="ankle_43" type="hinge" axis="-1 0 0" range="30 100" />
+                                                    <geom name="footGeom_43" type="capsule" size="0.08" fromto="0 0 0 0 0.6 0" />
+                                                  </body>
+                                                </body>
+                                                <body name="torso_22" pos="0.5 0 0">
+                                                  <joint name="body_22" type="hinge" axis="0 0 1" pos="-0.25 0 0" range="-20 20" />
+                                                  <joint name="bodyupdown_22" type="hinge" axis="0 1 0" pos="-0.25 0 0" range="-10 30" />
+                                                  <geom name="torso_22" type="sphere" size="0.25" density="100" />
+                                                  <body name="legbody_44" pos="0 -0.28 0">
+                                                    <joint name="lefthip_44" type="hinge" axis="0 0 1" range="-40 40" />
+                                                    <geom name="legGeom_44" type="capsule" size="0.08" fromto="0 0 0 0 -0.28 0" />
+                                                    <body name="frontFoot_44" pos="0 -0.28 0">
+                                                      <joint name="ankle_44" type="hinge" axis="1 0 0" range="30 100" />
+                                                      <geom name="footGeom_44" type="capsule" size="0.08" fromto="0 0 0 0 -0.6 0" />
+                                                    </body>
+                                                  </body>
+                                                  <body name="legbody_45" pos="0 0.28 0">
+                                                    <joint name="righthip_45" type="hinge" axis="0 0 1" range="-40 40" />
+                                                    <geom name="legGeom_45" type="capsule" size="0.08" fromto="0 0 0 0 0.28 0" />
+                                                    <body name="frontFoot_45" pos="0 0.28 0">
+                                                      <joint name="ankle_45" type="hinge" axis="-1 0 0" range="30 100" />
+                                                      <geom name="footGeom_45" type="capsule" size="0.08" fromto="0 0 0 0 0.6 0" />
+                                                    </body>
+                                                  </body>
+                                                  <body name="torso_23" pos="0.5 0 0">
+                                                    <joint name="body_23" type="hinge" axis="0 0 1" pos="-0.25 0 0" range="-20 20" />
+                                                    <joint name="bodyupdown_23" type="hinge" axis="0 1 0" pos="-0.25 0 0" range="-10 30" />
+                                                    <geom name="torso_23" type="sphere" size="0.25" density="100" />
+                                                    <body name="legbody_46" pos="0 -0.28 0">
+                                                      <joint name="lefthip_46" type="hinge" axis="0 0 1" range="-40 40" />
+                                                      <geom name="legGeom_46" type="capsule" size="0.08" fromto="0 0 0 0 -0.28 0" />
+                                                      <body name="frontFoot_46" pos="0 -0.28 0">
+                                                        <joint name="ankle_46" type="hinge" axis="1 0 0" range="30 100" />
+                                                        <geom name="footGeom_46" type="capsule" size="0.08" fromto="0 0 0 0 -0.6 0" />
+                                                      </body>
+                                                    </body>
+                                                    <body name="legbody_47" pos="0 0.28 0">
+                                                      <joint name="righthip_47" type="hinge" axis="0 0 1" range="-40 40" />
+                                                      <geom name="legGeom_47" type="capsule" size="0.08" fromto="0 0 0 0 0.28 0" />
+                                                      <body name="frontFoot_47" pos="0 0.28 0">
+                                                        <joint name="ankle_47" type="hinge" axis="-1 0 0" range="30 100" />
+                                                        <geom name="footGeom_47" type="capsule" size="0.08" fromto="0 0 0 0 0.6 0" />
+                                                      </body>
+                                                    </body>
+                                                    <body name="torso_24" pos="0.5 0 0">
+                                                      <joint name="body_24" type="hinge" axis="0 0 1" pos="-0.25 0 0" range="-20 20" />
+                                                      <joint name="bodyupdown_24" type="hinge" axis="0 1 0" pos="-0.25 0 0" range="-10 30" />
+                                                      <geom name="torso_24" type="sphere" size="0.25" density="100" />
+                                                      <body name="legbody_48" pos="0 -0.28 0">
+                                                        <joint name="lefthip_48" type="hinge" axis="0 0 1" range="-40 40" />
+                                                        <geom name="legGeom_48" type="capsule" size="0.08" fromto="0 0 0 0 -0.28 0" />
+                                                        <body name="frontFoot_48" pos="0 -0.28 0">
+                                                          <joint name="ankle_48" type="hinge" axis="1 0 0" range="30 100" />
+                                                          <geom name="footGeom_48" type="capsule" size="0.08" fromto="0 0 0 0 -0.6 0" />
+                                                        </body>
+                                                      </body>
+                                                      <body name="legbody_49" pos="0 0.28 0">
+                                                        <joint name="righthip_49" type="hinge" axis="0 0 1" range="-40 40" />
+                                                        <geom name="legGeom_49" type="capsule" size="0.08" fromto="0 0 0 0 0.28 0" />
+                                                        <body name="frontFoot_49" pos="0 0.28 0">
+                                                          <joint name="ankle_49" type="hinge" axis="-1 0 0" range="30 100" />
+                                                          <geom name="footGeom_49" type="capsule" size="0.08" fromto="0 0 0 0 0.6 0" />
+                                                        </body>
+                                                      </body>
+                                                    </body>
+                                                  </body>
+                                                </body>
+                                              </body>
+                                            </body>
+                                          </body>
+                                        </body>
+                                      </body>
+                                    </body>
+                                  </body>
+                                </body>
+                              </body>
+                            </body>
+                          </body>
+                        </body>
+                      </body>
+                    </body>
+                  </body>
+                </body>
+              </body>
+            </body>
+          </body>
+        </body>
+      </body>
+    </body>
+  </worldbody>
+  <actuator>
+    <motor name="lefthip_0" joint="lefthip_0" gear="150" />
+    <motor name="ankle_0" joint="ankle_0" gear="150" />
+    <motor name="righthip_1" joint="righthip_1" gear="150" />
+    <motor name="ankle_1" joint="ankle_1" gear="150" />
+    <motor name="lefthip_2" joint="lefthip_2" gear="150" />
+    <motor name="ankle_2" joint="ankle_2" gear="150" />
+    <motor name="righthip_3" joint="righthip_3" gear="150" />
+    <motor name="ankle_3" joint="ankle_3" gear="150" />
+    <motor name="body_1" joint="body_1" gear="100" />
+    <motor name="bodyupdown_1" joint="bodyupdown_1" gear="100" />
+    <motor name="lefthip_4" joint="lefthip_4" gear="150" />
+    <motor name="ankle_4" joint="ankle_4" gear="150" />
+    <motor name="righthip_5" joint="righthip_5" gear="150" />
+    <motor name="ankle_5" joint="ankle_5" gear="150" />
+    <motor name="body_2" joint="body_2" gear="100" />
+    <motor name="bodyupdown_2" joint="bodyupdown_2" gear="100" />
+    <motor name="lefthip_6" joint="lefthip_6" gear="150" />
+    <motor name="ankle_6" joint="ankle_6" gear="150" />
+    <motor name="righthip_7" joint="righthip_7" gear="150" />
+    <motor name="ankle_7" joint="ankle_7" gear="150" />
+    <motor name="body_3" joint="body_3" gear="100" />
+    <motor name="bodyupdown_3" joint="bodyupdown_3" gear="100" />
+    <motor name="lefthip_8" joint="lefthip_8" gear="150" />
+    <motor name="ankle_8" joint="ankle_8" gear="150" />
+    <motor name="righthip_9" joint="righthip_9" gear="150" />
+    <motor name="ankle_9" joint="ankle_9" gear="150" />
+    <motor name="body_4" joint="body_4" gear="100" />
+    <motor name="bodyupdown_4" joint="bodyupdown_4" gear="100" />
+    <motor name="lefthip_10" joint="lefthip_10" gear="150" />
+    <motor name="ankle_10" joint="ankle_10" gear="150" />
+    <motor name="righthip_11" joint="righthip_11" gear="150" />
+    <motor name="ankle_11" joint="ankle_11" gear="150" />
+    <motor name="body_5" joint="body_5" gear="100" />
+    <motor name="bodyupdown_5" joint="bodyupdown_5" gear="100" />
+    <motor name="lefthip_12" joint="lefthip_12" gear="150" />
+    <motor name="ankle_12" joint="ankle_12" gear="150" />
+    <motor name="righthip_13" joint="righthip_13" gear="150" />
+    <motor name="ankle_13" joint="ankle_13" gear="150" />
+    <motor name="body_6" joint="body_6" gear="100" />
+    <motor name="bodyupdown_6" joint="bodyupdown_6" gear="100" />
+    <motor name="lefthip_14" joint="lefthip_14" gear="150" />
+    <motor name="ankle_14" joint="ankle_14" gear="150" />
+    <motor name="righthip_15" joint="righthip_15" gear="150" />
+    <motor name="ankle_15" joint="ankle_15" gear="150" />
+    <motor name="body_7" joint="body_7" gear="100" />
+    <motor name="bodyupdown_7" joint="bodyupdown_7" gear="100" />
+    <motor name="lefthip_16" joint="lefthip_16" gear="150" />
+    <motor name="ankle_16" joint="ankle_16" gear="150" />
+    <motor name="righthip_17" joint="righthip_17" gear="150" />
+    <motor name="ankle_17" joint="ankle_17" gear="150" />
+    <motor name="body_8" joint="body_8" gear="100" />
+    <motor name="bodyupdown_8" joint="bodyupdown_8" gear="100" />
+    <motor name="lefthip_18" joint="lefthip_18" gear="150" />
+    <motor name="ankle_18" joint="ankle_18" gear="150" />
+    <motor name="righthip_19" joint="righthip_19" gear="150" />
+    <motor name="ankle_19" joint="ankle_19" gear="150" />
+    <motor name="body_9" joint="body_9" gear="100" />
+    <motor name="bodyupdown_9" joint="bodyupdown_9" gear="100" />
+    <motor name="lefthip_20" joint="lefthip_20" gear="150" />
+    <motor name="ankle_20" joint="ankle_20" gear="150" />
+    <motor name="righthip_21" joint="righthip_21" gear="150" />
+    <motor name="ankle_21" joint="ankle_21" gear="150" />
+    <motor name="body_10" joint="body_10" gear="100" />
+    <motor name="bodyupdown_10" joint="bodyupdown_10" gear="100" />
+    <motor name="lefthip_22" joint="lefthip_22" gear="150" />
+    <motor name="ankle_22" joint="ankle_22" gear="150" />
+    <motor name="righthip_23" joint="righthip_23" gear="150" />
+    <motor name="ankle_23" joint="ankle_23" gear="150" />
+    <motor name="body_11" joint="body_11" gear="100" />
+    <motor name="bodyupdown_11" joint="bodyupdown_11" gear="100" />
+    <motor name="lefthip_24" joint="lefthip_24" gear="150" />
+    <motor name="ankle_24" joint="ankle_24" gear="150" />
+    <motor name="righthip_25" joint="righthip_25" gear="150" />
+    <motor name="ankle_25" joint="ankle_25" gear="150" />
+    <motor name="body_12" joint="body_12" gear="100" />
+    <motor name="bodyupdown_12" joint="bodyupdown_12" gear="100" />
+    <motor name="lefthip_26" joint="lefthip_26" gear="150" />
+    <motor name="ankle_26" joint="ankle_26" gear="150" />
+    <motor name="righthip_27" joint="righthip_27" gear="150" />
+    <motor name="ankle_27" joint="ankle_27" gear="150" />
+    <motor name="body_13" joint="body_13" gear="100" />
+    <motor name="bodyupdown_13" joint="bodyupdown_13" gear="100" />
+    <motor name="lefthip_28" joint="lefthip_28" gear="150" />
+    <motor name="ankle_28" joint="ankle_28" gear="150" />
+    <motor name="righthip_29" joint="righthip_29" gear="150" />
+    <motor name="ankle_29" joint="ankle_29" gear="150" />
+    <motor name="body_14" joint="body_14" gear="100" />
+    <motor name="bodyupdown_14" joint="bodyupdown_14" gear="100" />
+    <motor name="lefthip_30" joint="lefthip_30" gear="150" />
+    <motor name="ankle_30" joint="ankle_30" gear="150" />
+    <motor name="righthip_31" joint="righthip_31" gear="150" />
+    <motor name="ankle_31" joint="ankle_31" gear="150" />
+    <motor name="body_15" joint="body_15" gear="100" />
+    <motor name="bodyupdown_15" joint="bodyupdown_15" gear="100" />
+    <motor name="lefthip_32" joint="lefthip_32" gear="150" />
+    <motor name="ankle_32" joint="ankle_32" gear="150" />
+    <motor name="righthip_33" joint="righthip_33" gear="150" />
+    <motor name="ankle_33" joint="ankle_33" gear="150" />
+    <motor name="body_16" joint="body_16" gear="100" />
+    <motor name="bodyupdown_16" joint="bodyupdown_16" gear="100" />
+    <motor name="lefthip_34" joint="lefthip_34" gear="150" />
+    <motor name="ankle_34" joint="ankle_34" gear="150" />
+    <motor name="righthip_35" joint="righthip_35" gear="150" />
+    <motor name="ankle_35" joint="ankle_35" gear="150" />
+    <motor name="body_17" joint="body_17" gear="100" />
+    <motor name="bodyupdown_17" joint="bodyupdown_17" gear="100" />
+    <motor name="lefthip_36" joint="lefthip_36" gear="150" />
+    <motor name="ankle_36" joint="ankle_36" gear="150" />
+    <motor name="righthip_37" joint="righthip_37" gear="150" />
+    <motor name="ankle_37" joint="ankle_37" gear="150" />
+    <motor name="body_18" joint="body_18" gear="100" />
+    <motor name="bodyupdown_18" joint="bodyupdown_18" gear="100" />
+    <motor name="lefthip_38" joint="lefthip_38" gear="150" />
+    <motor name="ankle_38" joint="ankle_38" gear="150" />
+    <motor name="righthip_39" joint="righthip_39" gear="150" />
+    <motor name="ankle_39" joint="ankle_39" gear="150" />
+    <motor name="body_19" joint="body_19" gear="100" />
+    <motor name="bodyupdown_19" joint="bodyupdown_19" gear="100" />
+    <motor name="lefthip_40" joint="lefthip_40" gear="150" />
+    <motor name="ankle_40" joint="ankle_40" gear="150" />
+    <motor name="righthip_41" joint="righthip_41" gear="150" />
+    <motor name="ankle_41" joint="ankle_41" gear="150" />
+    <motor name="body_20" joint="body_20" gear="100" />
+    <motor name="bodyupdown_20" joint="bodyupdown_20" gear="100" />
+    <motor name="lefthip_42" joint="lefthip_42" gear="150" />
+    <motor name="ankle_42" joint="ankle_42" gear="150" />
+    <motor name="righthip_43" joint="righthip_43" gear="150" />
+    <motor name="ankle_43" joint="ankle_43" gear="150" />
+    <motor name="body_21" joint="body_21" gear="100" />
+    <motor name="bodyupdown_21" joint="bodyupdown_21" gear="100" />
+    <motor name="lefthip_44" joint="lefthip_44" gear="150" />
+    <motor name="ankle_44" joint="ankle_44" gear="150" />
+    <motor name="righthip_45" joint="righthip_45" gear="150" />
+    <motor name="ankle_45" joint="ankle_45" gear="150" />
+    <motor name="body_22" joint="body_22" gear="100" />
+    <motor name="bodyupdown_22" joint="bodyupdown_22" gear="100" />
+    <motor name="lefthip_46" joint="lefthip_46" gear="150" />
+    <motor name="ankle_46" joint="ankle_46" gear="150" />
+    <motor name="righthip_47" joint="righthip_47" gear="150" />
+    <motor name="ankle_47" joint="ankle_47" gear="150" />
+    <motor name="body_23" joint="body_23" gear="100" />
+    <motor name="bodyupdown_23" joint="bodyupdown_23" gear="100" />
+    <motor name="lefthip_48" joint="lefthip_48" gear="150" />
+    <motor name="ankle_48" joint="ankle_48" gear="150" />
+    <motor name="righthip_49" joint="righthip_49" gear="150" />
+    <motor name="ankle_49" joint="ankle_49" gear="150" />
+    <motor name="body_24" joint="body_24" gear="100" />
+    <motor name="bodyupdown_24" joint="bodyupdown_24" gear="100" />
+  </actuator>
+</mujoco>
