@@ -83,12 +83,15 @@ def _num(v: float) -> str:
     return "0" if text == "-0" else text
 
 
-def _root_element(model: str, family: str, angle: str, timestep: float, integrator: str):
+def _root_element(model: str, family: str, angle: str, timestep: float, integrator: str, healthy_z=None):
+    """The <mujoco> element; `amorph_family` and `amorph_healthy_z` tell envs/ how to run it."""
     root = ET.Element("mujoco", model=model)
     ET.SubElement(root, "compiler", angle=angle, inertiafromgeom="true", autolimits="true")
     ET.SubElement(root, "option", timestep=_num(timestep), integrator=integrator)
     custom = ET.SubElement(root, "custom")
     ET.SubElement(custom, "text", name="amorph_family", data=family)
+    if healthy_z is not None:
+        ET.SubElement(custom, "numeric", name="amorph_healthy_z", data=_fmt(healthy_z))
     asset = ET.SubElement(root, "asset")
     ET.SubElement(
         asset, "texture", name="grid", type="2d", builtin="checker", width="256", height="256",
@@ -141,9 +144,13 @@ def _to_text(root) -> str:
     return ET.tostring(root, encoding="unicode") + "\n"
 
 
-def planar_xml(robot: PlanarRobot, model: str, keep: set[str]) -> str:
-    """MJCF of `robot` with only the limbs named in `keep` (their parents must be kept too)."""
-    root = _root_element(model, robot.family, robot.angle, robot.timestep, robot.integrator)
+def planar_xml(robot: PlanarRobot, model: str, keep: set[str], healthy_z=None) -> str:
+    """MJCF of `robot` with only the limbs named in `keep` (their parents must be kept too).
+
+    healthy_z: (low, high) or (low,) bounds on the root height qpos[1] outside which an episode
+    terminates; None for a robot that never terminates.
+    """
+    root = _root_element(model, robot.family, robot.angle, robot.timestep, robot.integrator, healthy_z)
     _defaults(root, robot.joint_default, robot.geom_default)
     world = _worldbody(root, robot.floor)
     sx, sz, hy = robot.root_names
@@ -246,6 +253,9 @@ def _hopper(size: int) -> PlanarRobot:
         },
         floor={"friction": "1 0.005 0.0001", "condim": "3"},
     )
+
+
+HOPPER_MIN_Z = {3: 0.45, 4: 0.6, 5: 0.95}
 
 
 # -------------------------------------------------------------------------------- humanoid
@@ -423,14 +433,16 @@ def all_models() -> dict[str, tuple[str, str]]:
     walker = _walker()
     for k in range(2, 8):
         name = f"walker_{k}_main"
-        models[name] = ("walker", planar_xml(walker, name, set(WALKER_ORDER[: k - 1])))
+        healthy = (0.54, 1.74) if k <= 3 else (0.664, 1.864) if k == 4 else (0.8, 2.0)
+        models[name] = ("walker", planar_xml(walker, name, set(WALKER_ORDER[: k - 1]), healthy))
     for size in (3, 4, 5):
         robot = _hopper(size)
-        models[f"hopper_{size}"] = ("hopper", planar_xml(robot, f"hopper_{size}", {limb.name for limb in robot.limbs}))
+        keep = {limb.name for limb in robot.limbs}
+        models[f"hopper_{size}"] = ("hopper", planar_xml(robot, f"hopper_{size}", keep, (HOPPER_MIN_Z[size],)))
     humanoid = _humanoid()
     for name, missing in HUMANOID_VARIANTS.items():
         keep = {limb.name for limb in humanoid.limbs} - set(missing)
-        models[name] = ("humanoid", planar_xml(humanoid, name, keep))
+        models[name] = ("humanoid", planar_xml(humanoid, name, keep, (0.4, 2.1)))
     cheetah = _cheetah()
     for name, keep in CHEETAH_VARIANTS.items():
         models[name] = ("cheetah", planar_xml(cheetah, name, set(keep)))

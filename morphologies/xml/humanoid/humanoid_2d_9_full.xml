@@ -3,6 +3,7 @@
   <option timestep="0.002" integrator="RK4" />
   <custom>
     <text name="amorph_family" data="humanoid" />
+    <numeric name="amorph_healthy_z" data="0.4 2.1" />
   </custom>
   <asset>
     <texture name="grid" type="2d" builtin="checker" width="256" height="256" rgb1=".2 .3 .4" rgb2=".1 .15 .2" />

@@ -1,0 +1,280 @@
+"""K morphologies x E environments as one batch with a padded node-graph observation.
+
+Loop nesting of `MultiMorphEnv.step` (one jitted function):
+  for each morphology k (a Python loop; one mjx.Model each, so shapes stay static)
+    vmap over its E environments:
+      frame_skip x mjx.step -> fresh kinematics -> reward terms, termination, node features
+      a fresh random reset, kept where the episode ended (auto-reset)
+  concatenate the K blocks -> nodes [K*E, N, F], reward [K*E], ...
+Rows k*E .. (k+1)*E - 1 of every array belong to morphology k.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from brax.envs.base import Env, State
+from flax import struct
+from mujoco import mjx
+
+from amorph import graph
+from envs import features
+from envs.families import FAMILIES, Family, StepInfo
+from envs.morphology import Morphology
+
+_MAX_RESET_TRIES = 64
+
+
+@struct.dataclass
+class GraphObs:
+    nodes: jax.Array  # [B, N, F] float32, zero on padded nodes
+    mask: jax.Array  # [B, N] bool, True on real nodes
+    morph_id: jax.Array  # [B] int32 index into the batch's morphologies
+
+
+@dataclasses.dataclass(frozen=True)
+class Physics:
+    """Solver settings applied to every model of a batch; None keeps the XML's own value."""
+
+    iterations: int | None = None  # constraint solver iterations
+    ls_iterations: int | None = None  # line-search iterations
+    disable_eulerdamp: bool = False  # skip implicit damping in the Euler integrator
+
+    def apply(self, mj_model):
+        import mujoco  # noqa: PLC0415
+
+        m = mj_model.__copy__()
+        if self.iterations is not None:
+            m.opt.iterations = self.iterations
+        if self.ls_iterations is not None:
+            m.opt.ls_iterations = self.ls_iterations
+        if self.disable_eulerdamp:
+            m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_EULERDAMP
+        return m
+
+
+PHYSICS = {
+    "original": Physics(),
+    "fast": Physics(iterations=4, ls_iterations=8, disable_eulerdamp=True),
+}
+
+
+class _Robot:
+    """One morphology compiled for MJX: its per-environment reset and control step."""
+
+    def __init__(self, morph: Morphology, scheme: str, smp_compat: bool, physics: Physics, frame_skip):
+        self.morph = morph
+        self.family: Family = FAMILIES[morph.family]
+        self.scheme = scheme
+        self.smp_compat = smp_compat
+        mj_model = physics.apply(morph.mj_model)
+        self.model = mjx.put_model(mj_model)
+        self.data0 = mjx.make_data(mj_model)
+        self.qpos0 = np.asarray(mj_model.qpos0, np.float32)
+        self.frame_skip = frame_skip or self.family.frame_skip
+        self.dt = float(mj_model.opt.timestep * self.frame_skip)
+        self.idx = features.NodeIndex.build(morph)
+        self.root_of_body = np.asarray(mj_model.body_rootid)
+        self.actuator_node = morph.actuator_node
+        self.needs_cfrc = self.family.needs_cfrc or scheme == "nervenet"
+        torsos = [i for i in range(mj_model.nbody) if mj_model.body(i).name.startswith("torso_")]
+        self.consts = {
+            "healthy_z": morph.healthy_z, "root_body": morph.root_body,
+            "torsos": np.asarray(torsos, np.int32), "num_legs": mj_model.nu and _num_legs(mj_model),
+        }
+
+    def refresh(self, d: mjx.Data) -> mjx.Data:
+        """Kinematics (and cfrc_ext where needed) of the current qpos, qvel."""
+        if self.needs_cfrc:
+            return mjx.rne_postconstraint(self.model, mjx.forward(self.model, d))
+        d = mjx.kinematics(self.model, d)
+        return mjx.com_vel(self.model, mjx.com_pos(self.model, d))
+
+    def observe(self, d: mjx.Data) -> jax.Array:
+        return features.compute(self.scheme, d, self.idx, self.root_of_body, self.smp_compat)
+
+    def _noise(self, key, spec, shape):
+        kind, scale = spec
+        if kind == "uniform":
+            return jax.random.uniform(key, shape, minval=-scale, maxval=scale)
+        return scale * jax.random.normal(key, shape)
+
+    def _sample(self, key) -> mjx.Data:
+        kq, kv = jax.random.split(key)
+        qpos = self.qpos0 + self._noise(kq, self.family.qpos_noise, self.qpos0.shape)
+        qvel = self._noise(kv, self.family.qvel_noise, (self.model.nv,))
+        return self.refresh(self.data0.replace(qpos=qpos, qvel=qvel))
+
+    def _terminal(self, d: mjx.Data) -> jax.Array:
+        info = StepInfo(d, d, jnp.zeros(self.model.nu), self.dt, self.consts)
+        return self.family.terminated(info)
+
+    def reset(self, key) -> tuple[mjx.Data, jax.Array]:
+        key, first = jax.random.split(key)
+        d = self._sample(first)
+        if self.family.resample_reset:
+
+            def again(carry):
+                _, key, tries = carry
+                key, sub = jax.random.split(key)
+                return self._sample(sub), key, tries + 1
+
+            def bad(carry):
+                d, _, tries = carry
+                return self._terminal(d) & (tries < _MAX_RESET_TRIES)
+
+            d, _, _ = jax.lax.while_loop(bad, again, (d, key, 0))
+        return d, self.observe(d)
+
+    def step(self, d: mjx.Data, action: jax.Array):
+        """One control step of one environment; action [nu] in [-1, 1]."""
+        after = jax.lax.fori_loop(0, self.frame_skip, lambda _, x: mjx.step(self.model, x), d.replace(ctrl=action))
+        after = self.refresh(after)
+        info = StepInfo(d, after, action, self.dt, self.consts)
+        terms = self.family.reward(info)
+        return after, self.observe(after), terms, self.family.terminated(info)
+
+
+def _num_legs(mj_model) -> int:
+    return sum(mj_model.body(i).name.startswith("legbody_") for i in range(mj_model.nbody))
+
+
+class MultiMorphEnv(Env):
+    """One batch over `morphs` x `num_envs` environments (brax Env API).
+
+    state.obs is a GraphObs; state.reward, state.done [B]; state.info["truncation"] [B] is 1 where
+    the episode hit `episode_length` without terminating (bootstrap there);
+    state.info["last_obs"] [B, N, F] holds the observation before an auto-reset;
+    state.info["final_return"], ["final_length"] [B] the finished episode where done is 1;
+    state.metrics holds every reward term by name [B] (zero where a family lacks the term).
+    """
+
+    def __init__(
+        self, morphs: list[Morphology], num_envs: int, scheme: str, smp_compat: bool = False,
+        episode_length: int = 1000, physics: Physics = PHYSICS["original"], max_nodes: int | None = None,
+        frame_skip: int | None = None,
+    ):
+        n_max = max(m.num_nodes for m in morphs)
+        if max_nodes is not None and max_nodes < n_max:
+            raise ValueError(f"max_nodes={max_nodes} is smaller than the largest robot ({n_max} nodes)")
+        self.morphologies = list(morphs)
+        self.num_envs = num_envs
+        self.scheme = scheme
+        self.episode_length = episode_length
+        self.max_nodes = max_nodes or n_max
+        self.feature_size = features.SCHEMES[scheme]
+        self.robots = [_Robot(m, scheme, smp_compat, physics, frame_skip) for m in morphs]
+        self.term_names = sorted({t for r in self.robots for t in r.family.terms})
+        k = len(morphs)
+        self.morph_id = np.repeat(np.arange(k, dtype=np.int32), num_envs)
+        per_morph_mask = np.zeros((k, self.max_nodes), bool)
+        for i, m in enumerate(morphs):
+            per_morph_mask[i, : m.num_nodes] = True
+        self.node_mask = per_morph_mask  # [K, N]
+
+    # ------------------------------------------------------------------ host-side graph facts
+    @property
+    def batch_size(self) -> int:
+        return len(self.morphologies) * self.num_envs
+
+    @property
+    def names(self) -> list[str]:
+        return [m.name for m in self.morphologies]
+
+    def graph(self, topology: str = "morphology") -> dict[str, np.ndarray]:
+        """Per-morphology padded graph arrays: adjacency [K, N, N] (rows receive), parents [K, N]
+        (-1 on the root and on padding; tree topologies only, else None), node_types [K, N]."""
+        k, n = len(self.morphologies), self.max_nodes
+        adj = np.zeros((k, n, n), bool)
+        types = np.zeros((k, n), np.int32)
+        parents = np.full((k, n), -1, np.int32)
+        for i, m in enumerate(self.morphologies):
+            adj[i, : m.num_nodes, : m.num_nodes] = graph.adjacency(m.edges(topology), m.num_nodes)
+            types[i, : m.num_nodes] = m.node_types
+            if topology in ("morphology", "star", "line"):
+                parents[i, : m.num_nodes] = m.tree_parents(topology)
+        tree = topology in ("morphology", "star", "line")
+        return {"adjacency": adj, "parents": parents if tree else None, "node_types": types, "mask": self.node_mask}
+
+    # ------------------------------------------------------------------------- brax Env API
+    @property
+    def observation_size(self) -> int:
+        return self.max_nodes * self.feature_size
+
+    @property
+    def action_size(self) -> int:
+        return self.max_nodes
+
+    @property
+    def backend(self) -> str:
+        return "mjx"
+
+    def _obs(self, blocks: list[jax.Array]) -> GraphObs:
+        nodes = jnp.concatenate(
+            [jnp.pad(b, ((0, 0), (0, self.max_nodes - b.shape[1]), (0, 0))) for b in blocks]
+        )
+        return GraphObs(
+            nodes=nodes.astype(jnp.float32), mask=jnp.asarray(self.node_mask[self.morph_id]),
+            morph_id=jnp.asarray(self.morph_id),
+        )
+
+    def reset(self, rng: jax.Array) -> State:
+        keys = jax.random.split(rng, self.batch_size + 1)
+        env_keys, state_keys = keys[1:], jax.random.split(keys[0], self.batch_size)
+        datas, blocks = [], []
+        for k, robot in enumerate(self.robots):
+            d, nodes = jax.vmap(robot.reset)(env_keys[k * self.num_envs : (k + 1) * self.num_envs])
+            datas.append(d)
+            blocks.append(nodes)
+        obs = self._obs(blocks)
+        zeros = jnp.zeros(self.batch_size, jnp.float32)
+        info = {
+            "rng": state_keys, "steps": jnp.zeros(self.batch_size, jnp.int32), "truncation": zeros,
+            "return": zeros, "final_return": zeros, "final_length": jnp.zeros(self.batch_size, jnp.int32),
+            "last_obs": obs.nodes,
+        }
+        metrics = {name: zeros for name in self.term_names}
+        return State(tuple(datas), obs, zeros, zeros, metrics, info)
+
+    def step(self, state: State, action: jax.Array) -> State:
+        """action [B, N] in [-1, 1]; values on padded nodes (and on the root) are ignored."""
+        action = jnp.clip(action.astype(jnp.float32), -1.0, 1.0)
+        split = jax.vmap(jax.random.split)(state.info["rng"])
+        next_rng, reset_keys = split[:, 0], split[:, 1]
+        datas, blocks, last, rewards, terminated = [], [], [], [], []
+        metrics = {name: [] for name in self.term_names}
+        for k, robot in enumerate(self.robots):
+            rows = slice(k * self.num_envs, (k + 1) * self.num_envs)
+            ctrl = action[rows][:, robot.actuator_node]
+            d, nodes, terms, term = jax.vmap(robot.step)(state.pipeline_state[k], ctrl)
+            steps = state.info["steps"][rows] + 1
+            done = term | (steps >= self.episode_length)
+            d_reset, nodes_reset = jax.vmap(robot.reset)(reset_keys[rows])
+            datas.append(jax.tree.map(lambda a, b, done=done: _where_rows(done, a, b), d_reset, d))
+            blocks.append(_where_rows(done, nodes_reset, nodes))
+            last.append(nodes)
+            rewards.append(sum(terms.values()))
+            terminated.append(term)
+            for name in self.term_names:
+                metrics[name].append(terms.get(name, jnp.zeros(self.num_envs)))
+        reward = jnp.concatenate(rewards).astype(jnp.float32)
+        term = jnp.concatenate(terminated)
+        steps = state.info["steps"] + 1
+        truncated = (steps >= self.episode_length) & ~term
+        done = term | truncated
+        ret = state.info["return"] + reward
+        info = {
+            "rng": next_rng, "steps": jnp.where(done, 0, steps), "truncation": truncated.astype(jnp.float32),
+            "return": jnp.where(done, 0.0, ret), "final_return": ret, "final_length": steps,
+            "last_obs": self._obs(last).nodes,
+        }
+        metrics = {name: jnp.concatenate(v).astype(jnp.float32) for name, v in metrics.items()}
+        return State(tuple(datas), self._obs(blocks), reward, done.astype(jnp.float32), metrics, info)
+
+
+def _where_rows(cond: jax.Array, a: jax.Array, b: jax.Array) -> jax.Array:
+    return jnp.where(cond.reshape(cond.shape + (1,) * (a.ndim - 1)), a, b)
+
