@@ -1,0 +1,43 @@
+"""Shared set-up: CPU flags, a persistent compilation cache, and environments built once."""
+
+import os
+import pathlib
+import tempfile
+
+# MJX on deep kinematic trees is tens of times slower on the CPU without this flag.
+os.environ.setdefault("XLA_FLAGS", "--xla_cpu_use_fusion_emitters=false")
+os.environ.setdefault("JAX_PLATFORMS", "cpu")
+
+import jax  # noqa: E402
+import pytest  # noqa: E402
+
+_CACHE = pathlib.Path(tempfile.gettempdir()) / "amorph-test-jax-cache"
+jax.config.update("jax_compilation_cache_dir", str(_CACHE))
+jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.5)
+
+import envs  # noqa: E402
+
+_ENVS: dict = {}
+_JITS: dict = {}
+
+
+def cached_env(names, num_envs=2, **kwargs) -> envs.MultiMorphEnv:
+    """One environment (and its jitted reset/step) per argument set for the whole session."""
+    key = (tuple(names), num_envs, tuple(sorted(kwargs.items())))
+    if key not in _ENVS:
+        env = envs.make(list(names), num_envs=num_envs, **kwargs)
+        _ENVS[key] = env
+        _JITS[key] = (jax.jit(env.reset), jax.jit(env.step))
+    return _ENVS[key]
+
+
+def jitted(env) -> tuple:
+    for key, value in _ENVS.items():
+        if value is env:
+            return _JITS[key]
+    raise KeyError("environment not made by cached_env")
+
+
+@pytest.fixture(scope="session")
+def walker_env():
+    return cached_env(["walker_7_main"], num_envs=2)
