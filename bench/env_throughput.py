@@ -18,7 +18,6 @@ import sys
 import time
 
 import jax
-import jax.numpy as jnp
 import mujoco
 import numpy as np
 
@@ -93,8 +92,10 @@ def mjx_steps_per_second(names, batch: int, physics: str, horizon: int) -> dict:
     state, rewards = jax.block_until_ready(run(state, jax.random.PRNGKey(2)))
     elapsed = time.perf_counter() - start
     return {
-        "steps_per_s": env.batch_size * horizon / elapsed, "first_call_s": compile_s,
-        "envs": env.batch_size, "finite": bool(np.isfinite(np.asarray(rewards)).all()),
+        "steps_per_s": env.batch_size * horizon / elapsed,
+        "first_call_s": compile_s,
+        "envs": env.batch_size,
+        "finite": bool(np.isfinite(np.asarray(rewards)).all()),
     }
 
 
@@ -111,7 +112,10 @@ def main(argv=None) -> None:
     device = jax.devices()[0].device_kind
     for item in args.sets:
         names = morphologies.resolve([item], "train")
-        emit({"set": item, "engine": "c_mujoco_1_thread", "steps_per_s": c_mujoco_steps_per_second(names, args.c_steps)}, args.out)
+        emit(
+            {"set": item, "engine": "c_mujoco_1_thread", "steps_per_s": c_mujoco_steps_per_second(names, args.c_steps)},
+            args.out,
+        )
         for preset in args.physics:
             emit({"set": item, "physics": preset, "drift": settings_drift(names[0], envs.PHYSICS[preset])}, args.out)
         for i, preset in enumerate(args.physics):

@@ -1,8 +1,8 @@
 """MJX environments whose observation is a padded node graph.
 
-    env = envs.make(["walker_7_main", "hopper_3", "path/to/robot.xml"], num_envs=8)
-    state = env.reset(jax.random.PRNGKey(0))
-    state = jax.jit(env.step)(state, actions)   # actions [K*E, N] in [-1, 1]
+env = envs.make(["walker_7_main", "hopper_3", "path/to/robot.xml"], num_envs=8)
+state = env.reset(jax.random.PRNGKey(0))
+state = jax.jit(env.step)(state, actions)   # actions [K*E, N] in [-1, 1]
 """
 
 from __future__ import annotations
@@ -14,15 +14,30 @@ from envs.features import SCHEMES
 from envs.morphology import Morphology, MorphologyError, load
 
 __all__ = [
-    "FAMILIES", "PHYSICS", "SCHEMES", "GraphObs", "Morphology", "MorphologyError", "MultiMorphEnv",
-    "Physics", "load", "make",
+    "FAMILIES",
+    "PHYSICS",
+    "SCHEMES",
+    "GraphObs",
+    "Morphology",
+    "MorphologyError",
+    "MultiMorphEnv",
+    "Physics",
+    "load",
+    "make",
 ]
 
 
 def make(
-    names_or_paths, num_envs: int = 1, *, split: str = "train", features: str = "auto",
-    smp_compat: bool = False, episode_length: int = 1000, physics: str | Physics = "original",
-    max_nodes: int | None = None, frame_skip: int | None = None,
+    names_or_paths,
+    num_envs: int = 1,
+    *,
+    split: str = "train",
+    features: str = "auto",
+    smp_compat: bool = False,
+    episode_length: int = 1000,
+    physics: str | Physics = "original",
+    max_nodes: int | None = None,
+    frame_skip: int | None = None,
 ) -> MultiMorphEnv:
     """One batch over the named morphologies (registered names, benchmark names, XML paths).
 
@@ -48,6 +63,12 @@ def make(
             raise ValueError(f"unknown physics {physics!r}; choose one of {', '.join(PHYSICS)}")
         physics = PHYSICS[physics]
     return MultiMorphEnv(
-        morphs, num_envs, features, smp_compat=smp_compat, episode_length=episode_length,
-        physics=physics, max_nodes=max_nodes, frame_skip=frame_skip,
+        morphs,
+        num_envs,
+        features,
+        smp_compat=smp_compat,
+        episode_length=episode_length,
+        physics=physics,
+        max_nodes=max_nodes,
+        frame_skip=frame_skip,
     )

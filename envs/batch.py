@@ -82,8 +82,10 @@ class _Robot:
         self.needs_cfrc = self.family.needs_cfrc or scheme == "nervenet"
         torsos = [i for i in range(mj_model.nbody) if mj_model.body(i).name.startswith("torso_")]
         self.consts = {
-            "healthy_z": morph.healthy_z, "root_body": morph.root_body,
-            "torsos": np.asarray(torsos, np.int32), "num_legs": mj_model.nu and _num_legs(mj_model),
+            "healthy_z": morph.healthy_z,
+            "root_body": morph.root_body,
+            "torsos": np.asarray(torsos, np.int32),
+            "num_legs": mj_model.nu and _num_legs(mj_model),
         }
 
     def refresh(self, d: mjx.Data) -> mjx.Data:
@@ -153,8 +155,14 @@ class MultiMorphEnv(Env):
     """
 
     def __init__(
-        self, morphs: list[Morphology], num_envs: int, scheme: str, smp_compat: bool = False,
-        episode_length: int = 1000, physics: Physics = PHYSICS["original"], max_nodes: int | None = None,
+        self,
+        morphs: list[Morphology],
+        num_envs: int,
+        scheme: str,
+        smp_compat: bool = False,
+        episode_length: int = 1000,
+        physics: Physics = PHYSICS["original"],
+        max_nodes: int | None = None,
         frame_skip: int | None = None,
     ):
         n_max = max(m.num_nodes for m in morphs)
@@ -213,11 +221,10 @@ class MultiMorphEnv(Env):
         return "mjx"
 
     def _obs(self, blocks: list[jax.Array]) -> GraphObs:
-        nodes = jnp.concatenate(
-            [jnp.pad(b, ((0, 0), (0, self.max_nodes - b.shape[1]), (0, 0))) for b in blocks]
-        )
+        nodes = jnp.concatenate([jnp.pad(b, ((0, 0), (0, self.max_nodes - b.shape[1]), (0, 0))) for b in blocks])
         return GraphObs(
-            nodes=nodes.astype(jnp.float32), mask=jnp.asarray(self.node_mask[self.morph_id]),
+            nodes=nodes.astype(jnp.float32),
+            mask=jnp.asarray(self.node_mask[self.morph_id]),
             morph_id=jnp.asarray(self.morph_id),
         )
 
@@ -232,8 +239,12 @@ class MultiMorphEnv(Env):
         obs = self._obs(blocks)
         zeros = jnp.zeros(self.batch_size, jnp.float32)
         info = {
-            "rng": state_keys, "steps": jnp.zeros(self.batch_size, jnp.int32), "truncation": zeros,
-            "return": zeros, "final_return": zeros, "final_length": jnp.zeros(self.batch_size, jnp.int32),
+            "rng": state_keys,
+            "steps": jnp.zeros(self.batch_size, jnp.int32),
+            "truncation": zeros,
+            "return": zeros,
+            "final_return": zeros,
+            "final_length": jnp.zeros(self.batch_size, jnp.int32),
             "last_obs": obs.nodes,
         }
         metrics = {name: zeros for name in self.term_names}
@@ -267,8 +278,12 @@ class MultiMorphEnv(Env):
         done = term | truncated
         ret = state.info["return"] + reward
         info = {
-            "rng": next_rng, "steps": jnp.where(done, 0, steps), "truncation": truncated.astype(jnp.float32),
-            "return": jnp.where(done, 0.0, ret), "final_return": ret, "final_length": steps,
+            "rng": next_rng,
+            "steps": jnp.where(done, 0, steps),
+            "truncation": truncated.astype(jnp.float32),
+            "return": jnp.where(done, 0.0, ret),
+            "final_return": ret,
+            "final_length": steps,
             "last_obs": self._obs(last).nodes,
         }
         metrics = {name: jnp.concatenate(v).astype(jnp.float32) for name, v in metrics.items()}
@@ -277,4 +292,3 @@ class MultiMorphEnv(Env):
 
 def _where_rows(cond: jax.Array, a: jax.Array, b: jax.Array) -> jax.Array:
     return jnp.where(cond.reshape(cond.shape + (1,) * (a.ndim - 1)), a, b)
-

@@ -141,9 +141,7 @@ _SMP_NOISE = (("uniform", 0.005), ("uniform", 0.005))
 _WALK_TERMS = ("forward", "ctrl", "alive")
 
 FAMILIES: dict[str, Family] = {
-    "walker": Family(
-        "walker", 4, "smp", _planar_reward(1e-3, 1.0), _planar_terminated(None), *_SMP_NOISE, _WALK_TERMS
-    ),
+    "walker": Family("walker", 4, "smp", _planar_reward(1e-3, 1.0), _planar_terminated(None), *_SMP_NOISE, _WALK_TERMS),
     "hopper": Family(
         "hopper", 4, "smp", _planar_reward(1e-3, 1.0), _planar_terminated(100.0), *_SMP_NOISE, _WALK_TERMS
     ),
@@ -151,16 +149,28 @@ FAMILIES: dict[str, Family] = {
         "humanoid", 4, "smp", _planar_reward(1e-3, 1.0), _planar_terminated(None), *_SMP_NOISE, _WALK_TERMS
     ),
     "cheetah": Family(
-        "cheetah", 4, "smp", _planar_reward(0.1, 0.0), _never, ("uniform", 0.1), ("normal", 0.1),
+        "cheetah",
+        4,
+        "smp",
+        _planar_reward(0.1, 0.0),
+        _never,
+        ("uniform", 0.1),
+        ("normal", 0.1),
         ("forward", "ctrl"),
     ),
     "centipede": Family(
-        "centipede", 5, "nervenet", _centipede_reward, _centipede_terminated, ("uniform", 0.1),
-        ("normal", 0.1), ("forward", "ctrl", "contact", "alive"), needs_cfrc=True, resample_reset=True,
+        "centipede",
+        5,
+        "nervenet",
+        _centipede_reward,
+        _centipede_terminated,
+        ("uniform", 0.1),
+        ("normal", 0.1),
+        ("forward", "ctrl", "contact", "alive"),
+        needs_cfrc=True,
+        resample_reset=True,
     ),
-    "generic": Family(
-        "generic", 4, "general", _generic_reward, _generic_terminated, *_SMP_NOISE, _WALK_TERMS
-    ),
+    "generic": Family("generic", 4, "general", _generic_reward, _generic_terminated, *_SMP_NOISE, _WALK_TERMS),
 }
 
 

@@ -81,11 +81,16 @@ class NodeIndex:
                 one_hot[i, slots.index(NODE_TYPES[t])] = 1.0
         root_joint = m.body_jntadr[morph.root_body]
         return cls(
-            body=morph.node_body, qpos=np.where(is_root, 0, m.jnt_qposadr[joint]),
-            dof=np.where(is_root, 0, m.jnt_dofadr[joint]), is_root=is_root,
+            body=morph.node_body,
+            qpos=np.where(is_root, 0, m.jnt_qposadr[joint]),
+            dof=np.where(is_root, 0, m.jnt_dofadr[joint]),
+            is_root=is_root,
             is_hinge=(m.jnt_type[joint] == mujoco.mjtJoint.mjJNT_HINGE) & ~is_root,
-            lo=lo.astype(np.float32), hi=hi.astype(np.float32), one_hot=one_hot,
-            root_body=morph.root_body, free_root=bool(m.jnt_type[root_joint] == mujoco.mjtJoint.mjJNT_FREE),
+            lo=lo.astype(np.float32),
+            hi=hi.astype(np.float32),
+            one_hot=one_hot,
+            root_body=morph.root_body,
+            free_root=bool(m.jnt_type[root_joint] == mujoco.mjtJoint.mjJNT_FREE),
             family=morph.family,
         )
 
@@ -141,8 +146,13 @@ def smp(d: mjx.Data, idx: NodeIndex, root_of_body, compat: bool = False) -> jax.
         pos = pos.at[:, 0].add(-root_x)
     return jnp.concatenate(
         [
-            pos, jnp.clip(linvel, -10.0, 10.0), angvel, quat_to_expmap(d.xquat[idx.body]),
-            jnp.asarray(one_hot), _joint_angle(d, idx)[:, None], jnp.asarray(_range_features(idx)),
+            pos,
+            jnp.clip(linvel, -10.0, 10.0),
+            angvel,
+            quat_to_expmap(d.xquat[idx.body]),
+            jnp.asarray(one_hot),
+            _joint_angle(d, idx)[:, None],
+            jnp.asarray(_range_features(idx)),
         ],
         axis=-1,
     )
@@ -172,8 +182,14 @@ def general(d: mjx.Data, idx: NodeIndex, root_of_body) -> jax.Array:
     qvel = jnp.where(idx.is_root, 0.0, jnp.clip(d.qvel[idx.dof], -10.0, 10.0))
     return jnp.concatenate(
         [
-            rel, pos[:, 2:], linvel, angvel, quat_to_expmap(d.xquat[idx.body]),
-            _joint_angle(d, idx)[:, None], jnp.asarray(_range_features(idx)), qvel[:, None],
+            rel,
+            pos[:, 2:],
+            linvel,
+            angvel,
+            quat_to_expmap(d.xquat[idx.body]),
+            _joint_angle(d, idx)[:, None],
+            jnp.asarray(_range_features(idx)),
+            qvel[:, None],
             jnp.asarray(idx.is_root, jnp.float32)[:, None],
         ],
         axis=-1,

@@ -25,7 +25,17 @@ SUPPORTED_LIMB_JOINTS = (int(_J.mjJNT_HINGE), int(_J.mjJNT_SLIDE))
 
 # One vocabulary of node types for every family, so mixed batches share a type embedding.
 NODE_TYPES = (
-    "root", "thigh", "shin", "foot", "shoulder", "elbow", "hip", "ankle", "body", "bodyupdown", "joint",
+    "root",
+    "thigh",
+    "shin",
+    "foot",
+    "shoulder",
+    "elbow",
+    "hip",
+    "ankle",
+    "body",
+    "bodyupdown",
+    "joint",
 )
 
 
@@ -116,9 +126,7 @@ def _root_body(model: mujoco.MjModel, path) -> int:
 
 
 def _subtree_has_joint(model: mujoco.MjModel, body: int) -> bool:
-    return any(
-        model.body_jntnum[b] > 0 for b in range(model.nbody) if _is_descendant(model, b, body)
-    )
+    return any(model.body_jntnum[b] > 0 for b in range(model.nbody) if _is_descendant(model, b, body))
 
 
 def _is_descendant(model, b: int, ancestor: int) -> bool:
@@ -190,9 +198,16 @@ def from_model(model: mujoco.MjModel, name: str, path: pathlib.Path) -> Morpholo
     if healthy is not None:
         healthy = (float(healthy[0]), float(healthy[1]) if len(healthy) > 1 else float("inf"))
     return Morphology(
-        name=name, path=pathlib.Path(path), family=family, mj_model=model, node_names=tuple(names),
-        node_body=np.asarray(bodies, np.int32), node_joint=np.asarray(joints, np.int32),
-        node_actuator=np.asarray(acts, np.int32), parents=np.asarray(parents, np.int32),
-        node_types=np.asarray([NODE_TYPES.index(t) for t in types], np.int32), root_body=root,
+        name=name,
+        path=pathlib.Path(path),
+        family=family,
+        mj_model=model,
+        node_names=tuple(names),
+        node_body=np.asarray(bodies, np.int32),
+        node_joint=np.asarray(joints, np.int32),
+        node_actuator=np.asarray(acts, np.int32),
+        parents=np.asarray(parents, np.int32),
+        node_types=np.asarray([NODE_TYPES.index(t) for t in types], np.int32),
+        root_body=root,
         healthy_z=healthy,
     )

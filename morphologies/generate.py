@@ -94,8 +94,15 @@ def _root_element(model: str, family: str, angle: str, timestep: float, integrat
         ET.SubElement(custom, "numeric", name="amorph_healthy_z", data=_fmt(healthy_z))
     asset = ET.SubElement(root, "asset")
     ET.SubElement(
-        asset, "texture", name="grid", type="2d", builtin="checker", width="256", height="256",
-        rgb1=".2 .3 .4", rgb2=".1 .15 .2",
+        asset,
+        "texture",
+        name="grid",
+        type="2d",
+        builtin="checker",
+        width="256",
+        height="256",
+        rgb1=".2 .3 .4",
+        rgb2=".1 .15 .2",
     )
     ET.SubElement(asset, "material", name="grid", texture="grid", texrepeat="20 20", reflectance=".1")
     return root
@@ -112,8 +119,15 @@ def _worldbody(root, floor: dict[str, str]):
     world = ET.SubElement(root, "worldbody")
     ET.SubElement(world, "light", name="sun", pos="0 0 4", dir="0 0 -1", directional="true")
     ET.SubElement(
-        world, "geom", name="floor", type="plane", size="50 50 0.1", material="grid",
-        contype="1", conaffinity="1", **floor,
+        world,
+        "geom",
+        name="floor",
+        type="plane",
+        size="50 50 0.1",
+        material="grid",
+        contype="1",
+        conaffinity="1",
+        **floor,
     )
     return world
 
@@ -130,7 +144,10 @@ def _geom(parent, geom: Geom, name: str):
 
 def _joint(parent, joint: Joint):
     attrs = {
-        "name": joint.name, "type": "hinge", "axis": _fmt(joint.axis), "pos": _fmt(joint.pos),
+        "name": joint.name,
+        "type": "hinge",
+        "axis": _fmt(joint.axis),
+        "pos": _fmt(joint.pos),
         "range": _fmt(joint.range),
     }
     for key in ("stiffness", "damping", "armature"):
@@ -160,12 +177,16 @@ def planar_xml(robot: PlanarRobot, model: str, keep: set[str], healthy_z=None) -
     common = {"limited": "false", "stiffness": "0", "damping": "0", "armature": arm}
     ET.SubElement(torso, "joint", name=sx, type="slide", axis="1 0 0", pos=slide_pos, **common)
     ET.SubElement(
-        torso, "joint", name=sz, type="slide", axis="0 0 1", pos=slide_pos,
-        ref=_num(robot.rootz_ref), **common,
+        torso,
+        "joint",
+        name=sz,
+        type="slide",
+        axis="0 0 1",
+        pos=slide_pos,
+        ref=_num(robot.rootz_ref),
+        **common,
     )
-    ET.SubElement(
-        torso, "joint", name=hy, type="hinge", axis="0 1 0", pos=_fmt(robot.rooty_pos), **common
-    )
+    ET.SubElement(torso, "joint", name=hy, type="hinge", axis="0 1 0", pos=_fmt(robot.rooty_pos), **common)
     for i, geom in enumerate(robot.root_geoms):
         _geom(torso, geom, "torso" if i == 0 else f"torso_{i}")
     bodies = {"torso": torso}
@@ -204,12 +225,22 @@ def _walker() -> PlanarRobot:
             foot(f"{side}3", f"{side}2"),
         ]
     return PlanarRobot(
-        family="walker", root_names=("rootx", "rootz", "rooty"), root_pos=(0, 0, 1.6),
-        root_geoms=(Geom("capsule", (0.07,), fromto=(0, 0, 0, 0, 0, -0.6)),), rootz_ref=1.25,
-        rooty_pos=(0, 0, -0.35), limbs=tuple(limbs), timestep=0.002, integrator="RK4",
-        angle="degree", joint_default={"damping": "0.1", "armature": "0.01"},
+        family="walker",
+        root_names=("rootx", "rootz", "rooty"),
+        root_pos=(0, 0, 1.6),
+        root_geoms=(Geom("capsule", (0.07,), fromto=(0, 0, 0, 0, 0, -0.6)),),
+        rootz_ref=1.25,
+        rooty_pos=(0, 0, -0.35),
+        limbs=tuple(limbs),
+        timestep=0.002,
+        integrator="RK4",
+        angle="degree",
+        joint_default={"damping": "0.1", "armature": "0.01"},
         geom_default={
-            "density": "1000", "friction": "0.9 0.1 0.1", "contype": "1", "conaffinity": "0",
+            "density": "1000",
+            "friction": "0.9 0.1 0.1",
+            "contype": "1",
+            "conaffinity": "0",
             "condim": "3",
         },
         floor={"friction": "0.7 0.1 0.1", "condim": "3"},
@@ -226,30 +257,52 @@ def _hopper(size: int) -> PlanarRobot:
     hinge = {"range": (-150, 0)}
     torso_z = 1.75 if size == 5 else 1.25
     thigh = Limb(
-        "thigh", "torso", (0, 0, -0.2), (Geom("capsule", (0.05,), fromto=(0, 0, 0, 0, 0, -0.45)),),
-        Joint("thigh_joint", (0, -1, 0), **hinge), 200,
+        "thigh",
+        "torso",
+        (0, 0, -0.2),
+        (Geom("capsule", (0.05,), fromto=(0, 0, 0, 0, 0, -0.45)),),
+        Joint("thigh_joint", (0, -1, 0), **hinge),
+        200,
     )
     segment = Geom("capsule", (0.04,), fromto=(0, 0, 0.25, 0, 0, -0.25))
     leg = Limb("leg", "thigh", (0, 0, -0.7), (segment,), Joint("leg_joint", (0, -1, 0), pos=(0, 0, 0.25), **hinge), 200)
     lower = Limb(
-        "lower_leg", "leg", (0, 0, -0.5), (segment,),
-        Joint("lower_leg_joint", (0, -1, 0), pos=(0, 0, 0.25), **hinge), 200,
+        "lower_leg",
+        "leg",
+        (0, 0, -0.5),
+        (segment,),
+        Joint("lower_leg_joint", (0, -1, 0), pos=(0, 0, 0.25), **hinge),
+        200,
     )
     chain = {3: [thigh], 4: [thigh, leg], 5: [thigh, leg, lower]}[size]
     foot_pos = {3: (0.13, 0, -1.05), 4: (0.13, 0, -0.35), 5: (0.13, 0, -0.35)}[size]
     foot = Limb(
-        "foot", chain[-1].name, foot_pos,
+        "foot",
+        chain[-1].name,
+        foot_pos,
         (Geom("capsule", (0.06,), fromto=(-0.26, 0, 0.1, 0.13, 0, 0.1), friction=(2.0, 0.005, 0.0001)),),
-        Joint("foot_joint", (0, -1, 0), (-45, 45), pos=(-0.13, 0, 0.1)), 200,
+        Joint("foot_joint", (0, -1, 0), (-45, 45), pos=(-0.13, 0, 0.1)),
+        200,
     )
     return PlanarRobot(
-        family="hopper", root_names=("rootx", "rootz", "rooty"), root_pos=(0, 0, torso_z),
-        root_geoms=(Geom("capsule", (0.05,), fromto=(0, 0, 0.2, 0, 0, -0.2)),), rootz_ref=torso_z,
-        rooty_pos=(0, 0, 0), limbs=(*chain, foot), timestep=0.002, integrator="RK4", angle="degree",
+        family="hopper",
+        root_names=("rootx", "rootz", "rooty"),
+        root_pos=(0, 0, torso_z),
+        root_geoms=(Geom("capsule", (0.05,), fromto=(0, 0, 0.2, 0, 0, -0.2)),),
+        rootz_ref=torso_z,
+        rooty_pos=(0, 0, 0),
+        limbs=(*chain, foot),
+        timestep=0.002,
+        integrator="RK4",
+        angle="degree",
         joint_default={"damping": "1", "armature": "1"},
         geom_default={
-            "density": "1000", "friction": "0.9 0.005 0.0001", "contype": "1", "conaffinity": "1",
-            "condim": "1", "margin": "0.001",
+            "density": "1000",
+            "friction": "0.9 0.005 0.0001",
+            "contype": "1",
+            "conaffinity": "1",
+            "condim": "1",
+            "margin": "0.001",
         },
         floor={"friction": "1 0.005 0.0001", "condim": "3"},
     )
@@ -273,11 +326,17 @@ def _humanoid() -> PlanarRobot:
     for side, s in (("right", -1), ("left", 1)):
         limbs += [
             Limb(
-                f"{side}_thigh", "torso", (0, 0.1 * s, -0.465), (cap(0.06, 0, 0, 0, 0, -0.01 * s, -0.34),),
-                joint(f"{side}_hip_y", (0, 1, 0), (-110, 20), 20, 5, 0.008 if side == "right" else 0.01), 150,
+                f"{side}_thigh",
+                "torso",
+                (0, 0.1 * s, -0.465),
+                (cap(0.06, 0, 0, 0, 0, -0.01 * s, -0.34),),
+                joint(f"{side}_hip_y", (0, 1, 0), (-110, 20), 20, 5, 0.008 if side == "right" else 0.01),
+                150,
             ),
             Limb(
-                f"{side}_shin", f"{side}_thigh", (0, -0.01 * s, -0.403),
+                f"{side}_shin",
+                f"{side}_thigh",
+                (0, -0.01 * s, -0.403),
                 (cap(0.049, 0, 0, 0, 0, 0, -0.3), sphere(0.075, 0, 0, -0.35)),
                 joint(f"{side}_knee", (0, -1, 0), (-160, -2), 0 if side == "right" else 1, 1, 0.006, pos=(0, 0, 0.02)),
                 100,
@@ -287,13 +346,20 @@ def _humanoid() -> PlanarRobot:
         shoulder = (-85, 60) if side == "right" else (-60, 85)
         limbs += [
             Limb(
-                f"{side}_upper_arm", "torso", (0, 0.17 * s, 0.06), (cap(0.04, 0, 0, 0, 0.16, 0.16 * s, -0.16),),
-                joint(f"{side}_shoulder1", (0, -1, 0), shoulder, 1, 1, 0.006), 12.5,
+                f"{side}_upper_arm",
+                "torso",
+                (0, 0.17 * s, 0.06),
+                (cap(0.04, 0, 0, 0, 0.16, 0.16 * s, -0.16),),
+                joint(f"{side}_shoulder1", (0, -1, 0), shoulder, 1, 1, 0.006),
+                12.5,
             ),
             Limb(
-                f"{side}_lower_arm", f"{side}_upper_arm", (0.18, 0.18 * s, -0.18),
+                f"{side}_lower_arm",
+                f"{side}_upper_arm",
+                (0.18, 0.18 * s, -0.18),
                 (cap(0.031, 0.01, 0.01 * -s, 0.01, 0.17, 0.17 * -s, 0.17), sphere(0.04, 0.18, 0.18 * -s, 0.18)),
-                joint(f"{side}_elbow", (0, -1, 0), (-90, 50), 0, 1, 0.0028), 12.5,
+                joint(f"{side}_elbow", (0, -1, 0), (-90, 50), 0, 1, 0.0028),
+                12.5,
             ),
         ]
     torso = (
@@ -304,14 +370,26 @@ def _humanoid() -> PlanarRobot:
         cap(0.09, -0.02, -0.07, -0.425, -0.02, 0.07, -0.425),
     )
     return PlanarRobot(
-        family="humanoid", root_names=("abdomen_x", "abdomen_z", "abdomen_y"), root_pos=(0, 0, 1.4),
-        root_geoms=torso, rootz_ref=1.25, rooty_pos=(0, 0, 1.1), limbs=tuple(limbs), timestep=0.002,
-        integrator="RK4", angle="degree", joint_default={},
+        family="humanoid",
+        root_names=("abdomen_x", "abdomen_z", "abdomen_y"),
+        root_pos=(0, 0, 1.4),
+        root_geoms=torso,
+        rootz_ref=1.25,
+        rooty_pos=(0, 0, 1.1),
+        limbs=tuple(limbs),
+        timestep=0.002,
+        integrator="RK4",
+        angle="degree",
+        joint_default={},
         geom_default={
-            "density": "1000", "friction": "0.7 0.1 0.1", "contype": "1", "conaffinity": "0",
+            "density": "1000",
+            "friction": "0.7 0.1 0.1",
+            "contype": "1",
+            "conaffinity": "0",
             "condim": "3",
         },
-        floor={"friction": "0.7 0.1 0.1", "condim": "3"}, root_armature=0.02,
+        floor={"friction": "0.7 0.1 0.1", "condim": "3"},
+        root_armature=0.02,
     )
 
 
@@ -347,11 +425,22 @@ def _cheetah() -> PlanarRobot:
         Geom("capsule", (0.046, 0.15), pos=(0.6, 0, 0.1), axisangle=(0, 1, 0, 0.87)),
     )
     return PlanarRobot(
-        family="cheetah", root_names=("rootx", "rootz", "rooty"), root_pos=(0, 0, 0.7), root_geoms=torso,
-        rootz_ref=0.0, rooty_pos=(0, 0, 0), limbs=limbs, timestep=0.01, integrator="Euler",
-        angle="radian", joint_default={"armature": "0.1"},
+        family="cheetah",
+        root_names=("rootx", "rootz", "rooty"),
+        root_pos=(0, 0, 0.7),
+        root_geoms=torso,
+        rootz_ref=0.0,
+        rooty_pos=(0, 0, 0),
+        limbs=limbs,
+        timestep=0.01,
+        integrator="Euler",
+        angle="radian",
+        joint_default={"armature": "0.1"},
         geom_default={
-            "density": "1000", "friction": "0.4 0.1 0.1", "contype": "1", "conaffinity": "0",
+            "density": "1000",
+            "friction": "0.4 0.1 0.1",
+            "contype": "1",
+            "conaffinity": "0",
             "condim": "3",
         },
         floor={"friction": "0.4 0.1 0.1", "condim": "3"},
@@ -384,10 +473,15 @@ def centipede_xml(n: int) -> str:
         raise ValueError(f"a centipede needs at least 2 legs, got {n}")
     root = _root_element(f"centipede_{n}", "centipede", "degree", 0.01, "RK4")
     _defaults(
-        root, {"limited": "true", "armature": "1", "damping": "1"},
+        root,
+        {"limited": "true", "armature": "1", "damping": "1"},
         {
-            "density": "25", "friction": "1.5 0.1 0.1", "contype": "1", "conaffinity": "0",
-            "condim": "3", "margin": "0.01",
+            "density": "25",
+            "friction": "1.5 0.1 0.1",
+            "contype": "1",
+            "conaffinity": "0",
+            "condim": "3",
+            "margin": "0.01",
         },
     )
     world = _worldbody(root, {"friction": "1.5 0.1 0.1", "condim": "3"})
@@ -410,10 +504,19 @@ def centipede_xml(n: int) -> str:
             hip = f"{'left' if i % 2 == 0 else 'right'}hip_{i}"
             leg = ET.SubElement(torso, "body", name=f"legbody_{i}", pos=_fmt((0, 0.28 * side, 0)))
             ET.SubElement(leg, "joint", name=hip, type="hinge", axis="0 0 1", range="-40 40")
-            ET.SubElement(leg, "geom", name=f"legGeom_{i}", type="capsule", size="0.08", fromto=_fmt((0, 0, 0, 0, 0.28 * side, 0)))
+            ET.SubElement(
+                leg, "geom", name=f"legGeom_{i}", type="capsule", size="0.08", fromto=_fmt((0, 0, 0, 0, 0.28 * side, 0))
+            )
             foot = ET.SubElement(leg, "body", name=f"frontFoot_{i}", pos=_fmt((0, 0.28 * side, 0)))
             ET.SubElement(foot, "joint", name=f"ankle_{i}", type="hinge", axis=_fmt((-side, 0, 0)), range="30 100")
-            ET.SubElement(foot, "geom", name=f"footGeom_{i}", type="capsule", size="0.08", fromto=_fmt((0, 0, 0, 0, 0.6 * side, 0)))
+            ET.SubElement(
+                foot,
+                "geom",
+                name=f"footGeom_{i}",
+                type="capsule",
+                size="0.08",
+                fromto=_fmt((0, 0, 0, 0, 0.6 * side, 0)),
+            )
             motors += [(hip, 150), (f"ankle_{i}", 150)]
             if i % 2 == 1 and i > 1:
                 motors += [(f"body_{k}", 100), (f"bodyupdown_{k}", 100)]

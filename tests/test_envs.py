@@ -250,8 +250,11 @@ def test_bad_input_errors(tmp_path):
     with pytest.raises(envs.MorphologyError, match="no actuators"):
         envs.load(passive)
     ball = tmp_path / "ball.xml"
-    ball.write_text(USER_XML.replace('type="hinge" axis="0 0 1" range="-60 60"', 'type="ball"').replace(
-        '<motor joint="bend" gear="5" ctrlrange="-1 1"/>', '<motor joint="root" gear="1 0 0 0 0 0"/>'))
+    ball.write_text(
+        USER_XML.replace('type="hinge" axis="0 0 1" range="-60 60"', 'type="ball"').replace(
+            '<motor joint="bend" gear="5" ctrlrange="-1 1"/>', '<motor joint="root" gear="1 0 0 0 0 0"/>'
+        )
+    )
     with pytest.raises(envs.MorphologyError, match="'bend' has unsupported type 'ball'"):
         envs.load(ball)
     with pytest.raises(FileNotFoundError, match="no such XML file"):

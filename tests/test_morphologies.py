@@ -50,19 +50,43 @@ def test_centipede_motor_order_and_nervenet_edges():
     m = morph.mj_model
     motors = [m.actuator(i).name for i in range(m.nu)]
     assert motors == [
-        "lefthip_0", "ankle_0", "righthip_1", "ankle_1", "lefthip_2", "ankle_2", "righthip_3", "ankle_3",
-        "body_1", "bodyupdown_1",
+        "lefthip_0",
+        "ankle_0",
+        "righthip_1",
+        "ankle_1",
+        "lefthip_2",
+        "ankle_2",
+        "righthip_3",
+        "ankle_3",
+        "body_1",
+        "bodyupdown_1",
     ]
     assert morph.node_names == (
-        "torso_0", "lefthip_0", "ankle_0", "righthip_1", "ankle_1", "body_1", "bodyupdown_1", "lefthip_2",
-        "ankle_2", "righthip_3", "ankle_3",
+        "torso_0",
+        "lefthip_0",
+        "ankle_0",
+        "righthip_1",
+        "ankle_1",
+        "body_1",
+        "bodyupdown_1",
+        "lefthip_2",
+        "ankle_2",
+        "righthip_3",
+        "ankle_3",
     )
     names = morph.node_names
     edges = {frozenset((names[s], names[r])) for s, r in morph.edges("morphology").T}
     expected = {
-        ("torso_0", "lefthip_0"), ("torso_0", "righthip_1"), ("torso_0", "body_1"), ("lefthip_0", "ankle_0"),
-        ("righthip_1", "ankle_1"), ("body_1", "bodyupdown_1"), ("body_1", "lefthip_2"), ("body_1", "righthip_3"),
-        ("lefthip_2", "ankle_2"), ("righthip_3", "ankle_3"),
+        ("torso_0", "lefthip_0"),
+        ("torso_0", "righthip_1"),
+        ("torso_0", "body_1"),
+        ("lefthip_0", "ankle_0"),
+        ("righthip_1", "ankle_1"),
+        ("body_1", "bodyupdown_1"),
+        ("body_1", "lefthip_2"),
+        ("body_1", "righthip_3"),
+        ("lefthip_2", "ankle_2"),
+        ("righthip_3", "ankle_3"),
     }
     assert edges == {frozenset(e) for e in expected}
 
@@ -97,8 +121,13 @@ def test_variants_keep_world_positions():
 
 
 def test_reference_masses_match_model_tables():
-    expected = {"walker_7_main": 33.5314, "hopper_5": 18.6014, "humanoid_2d_9_full": 42.1160,
-                "cheetah_7_full": 21.1837, "centipede_4": 15.2882}
+    expected = {
+        "walker_7_main": 33.5314,
+        "hopper_5": 18.6014,
+        "humanoid_2d_9_full": 42.1160,
+        "cheetah_7_full": 21.1837,
+        "centipede_4": 15.2882,
+    }
     for name, mass in expected.items():
         m = mujoco.MjModel.from_xml_path(str(morphologies.path(name)))
         assert abs(m.body_mass.sum() - mass) < 1e-3, name
@@ -114,7 +143,11 @@ def test_benchmark_splits():
     assert len(humanoid.train) == 6 and len(humanoid.test) == 2
     cwhh = morphologies.benchmark("cwhh++")
     assert len(cwhh.train) == 12 + 4 + 6 + 3
-    assert morphologies.resolve(["walker++", "hopper_3"], split="test") == ["walker_3_main", "walker_6_main", "hopper_3"]
+    assert morphologies.resolve(["walker++", "hopper_3"], split="test") == [
+        "walker_3_main",
+        "walker_6_main",
+        "hopper_3",
+    ]
     with pytest.raises(KeyError, match="unknown benchmark"):
         morphologies.benchmark("walker+++")
 
