@@ -33,8 +33,10 @@ def main(argv=None) -> None:
     jax.config.update("jax_compilation_cache_dir", str(pathlib.Path.home() / ".cache" / "amorph-jax"))
 
     env = envs.make(args.morphologies, num_envs=args.num_envs)
-    print(f"{env.batch_size} environments over {env.names}; nodes padded to {env.max_nodes}, "
-          f"{env.feature_size} features per node ({env.scheme})")
+    print(
+        f"{env.batch_size} environments over {env.names}; nodes padded to {env.max_nodes}, "
+        f"{env.feature_size} features per node ({env.scheme})"
+    )
 
     def body(state, key):
         action = jax.random.uniform(key, (env.batch_size, env.max_nodes), minval=-1.0, maxval=1.0)
@@ -47,8 +49,10 @@ def main(argv=None) -> None:
     state, (reward, done) = jax.block_until_ready(rollout(state, jax.random.PRNGKey(1)))
     elapsed = time.perf_counter() - start
     rate = env.batch_size * args.steps / elapsed
-    print(f"{args.steps} control steps x {env.batch_size} envs in {elapsed:.1f} s "
-          f"(compilation included): {rate:.0f} steps/s")
+    print(
+        f"{args.steps} control steps x {env.batch_size} envs in {elapsed:.1f} s "
+        f"(compilation included): {rate:.0f} steps/s"
+    )
     reward, done = np.asarray(reward), np.asarray(done)
     out = pathlib.Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -61,3 +61,24 @@ def adjacency(edge_list: np.ndarray, num_nodes: int) -> np.ndarray:
     adj = np.zeros((num_nodes, num_nodes), dtype=bool)
     adj[edge_list[1], edge_list[0]] = True
     return adj
+
+
+def padded(morphs, topology: str, max_nodes: int) -> dict[str, np.ndarray | None]:
+    """Per-morphology padded arrays of `morphs` (objects with num_nodes, node_types, parents):
+    adjacency [K, N, N] (rows receive), parents [K, N] (-1 on roots and padding; None unless the
+    topology is a tree), node_types [K, N], mask [K, N]."""
+    _check_topology(topology)
+    k, n = len(morphs), max_nodes
+    adj = np.zeros((k, n, n), bool)
+    types = np.zeros((k, n), np.int32)
+    parents = np.full((k, n), -1, np.int32)
+    mask = np.zeros((k, n), bool)
+    tree = topology in ("morphology", "star", "line")
+    for i, m in enumerate(morphs):
+        r = m.num_nodes
+        adj[i, :r, :r] = adjacency(edges(m.parents, topology), r)
+        types[i, :r] = m.node_types
+        mask[i, :r] = True
+        if tree:
+            parents[i, :r] = tree_parents(m.parents, topology)
+    return {"adjacency": adj, "parents": parents if tree else None, "node_types": types, "mask": mask}

@@ -176,12 +176,8 @@ class MultiMorphEnv(Env):
         self.feature_size = features.SCHEMES[scheme]
         self.robots = [_Robot(m, scheme, smp_compat, physics, frame_skip) for m in morphs]
         self.term_names = sorted({t for r in self.robots for t in r.family.terms})
-        k = len(morphs)
-        self.morph_id = np.repeat(np.arange(k, dtype=np.int32), num_envs)
-        per_morph_mask = np.zeros((k, self.max_nodes), bool)
-        for i, m in enumerate(morphs):
-            per_morph_mask[i, : m.num_nodes] = True
-        self.node_mask = per_morph_mask  # [K, N]
+        self.morph_id = np.repeat(np.arange(len(morphs), dtype=np.int32), num_envs)
+        self.node_mask = graph.padded(morphs, "none", self.max_nodes)["mask"]  # [K, N]
 
     # ------------------------------------------------------------------ host-side graph facts
     @property
@@ -193,19 +189,8 @@ class MultiMorphEnv(Env):
         return [m.name for m in self.morphologies]
 
     def graph(self, topology: str = "morphology") -> dict[str, np.ndarray]:
-        """Per-morphology padded graph arrays: adjacency [K, N, N] (rows receive), parents [K, N]
-        (-1 on the root and on padding; tree topologies only, else None), node_types [K, N]."""
-        k, n = len(self.morphologies), self.max_nodes
-        adj = np.zeros((k, n, n), bool)
-        types = np.zeros((k, n), np.int32)
-        parents = np.full((k, n), -1, np.int32)
-        for i, m in enumerate(self.morphologies):
-            adj[i, : m.num_nodes, : m.num_nodes] = graph.adjacency(m.edges(topology), m.num_nodes)
-            types[i, : m.num_nodes] = m.node_types
-            if topology in ("morphology", "star", "line"):
-                parents[i, : m.num_nodes] = m.tree_parents(topology)
-        tree = topology in ("morphology", "star", "line")
-        return {"adjacency": adj, "parents": parents if tree else None, "node_types": types, "mask": self.node_mask}
+        """Per-morphology padded graph arrays under `topology` (amorph.graph.padded)."""
+        return graph.padded(self.morphologies, topology, self.max_nodes)
 
     # ------------------------------------------------------------------------- brax Env API
     @property

@@ -1,0 +1,198 @@
+"""Policies and critics over the padded graph batch, behind one interface.
+
+    policy = make_policy(PolicyConfig(kind="snowflake"), GraphSpec.from_env(env))
+    params = policy.init(key, state.obs)
+    action, extras = policy.act(params, state.obs, key)          # [B, N], masked
+    mean, log_std, extras = policy.apply(params, state.obs)
+
+kinds: mlp (flat padded observation), nervenet, snowflake (nervenet with `frozen` groups held at
+their initial values by `frozen_optimizer`), transformer (Amorpheus), smp. `topology` chooses the
+graph (amorph.graph.TOPOLOGIES); the transformer uses it only as an attention mask and defaults
+to "none" (fully connected by nature).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any, NamedTuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import optax
+from flax import linen as nn
+from flax import traverse_util
+
+from amorph.models.common import MLP, NUM_NODE_TYPES, GraphSpec, masked_mean
+from amorph.models.nervenet import NerveNet
+from amorph.models.smp import SMP
+from amorph.models.transformer import Transformer
+
+KINDS = ("mlp", "nervenet", "snowflake", "transformer", "smp")
+GROUPS = ("encoder", "embedding", "messages", "updater", "decoder")
+
+__all__ = ["KINDS", "GraphSpec", "Policy", "PolicyConfig", "frozen_optimizer", "make_policy", "make_q"]
+
+
+@dataclasses.dataclass(frozen=True)
+class PolicyConfig:
+    kind: str = "snowflake"  # one of KINDS
+    topology: str = "morphology"  # graph given to graph models (transformer: attention mask)
+    steps: int = 4  # NerveNet propagation steps
+    hidden: int = 64  # NerveNet hidden size / SMP hidden size
+    frozen: tuple[str, ...] = ("encoder", "messages", "decoder")  # Snowflake's frozen groups
+    max_children: int = 3  # SMP: children concatenated per node
+    d_model: int = 128  # transformer width
+    init_log_std: float = 0.0  # state-independent log-std at initialisation
+
+    def __post_init__(self):
+        if self.kind not in KINDS:
+            raise ValueError(f"policy.kind must be one of {', '.join(KINDS)}, got {self.kind!r}")
+        unknown = set(self.frozen) - set(GROUPS)
+        if unknown:
+            raise ValueError(f"policy.frozen has unknown groups {sorted(unknown)}; known: {', '.join(GROUPS)}")
+        if self.steps < 1 or self.hidden < 2 or self.max_children < 1:
+            raise ValueError("policy.steps, policy.hidden and policy.max_children must be positive")
+
+
+class Graph(NamedTuple):
+    """Per-row graph arrays gathered by morph_id (jnp)."""
+
+    adjacency: jax.Array  # [B, N, N]
+    types: jax.Array  # [B, N]
+    parents: jax.Array | None  # [B, N]
+    children: jax.Array | None  # [B, N, C]
+
+
+def _tree_depth(parents: np.ndarray) -> int:
+    depth = 0
+    for row in parents:
+        d = np.zeros(len(row), int)
+        for i, p in enumerate(row):
+            d[i] = d[p] + 1 if p >= 0 else 1
+        depth = max(depth, int(d.max()))
+    return depth
+
+
+class _Body(nn.Module):
+    """The per-node output network of a policy kind: [B, N, F] -> ([B, N], attention or None)."""
+
+    config: PolicyConfig
+    max_nodes: int
+    sweeps: int
+    out: int = 1
+
+    @nn.compact
+    def __call__(self, nodes, mask, graph: Graph):
+        c = self.config
+        nodes = nodes * mask[..., None]
+        if c.kind == "mlp":
+            flat = nodes.reshape(nodes.shape[0], -1)
+            y = MLP((64, 64, self.max_nodes * self.out), final_act=False, name="mlp")(flat)
+            return y.reshape(nodes.shape[0], self.max_nodes, self.out) * mask[..., None], None
+        if c.kind in ("nervenet", "snowflake"):
+            return NerveNet(c.steps, c.hidden, self.out, name="net")(nodes, mask, graph.adjacency, graph.types), None
+        if c.kind == "transformer":
+            attend = graph.adjacency if c.topology != "none" else None
+            return Transformer(d_model=c.d_model, out=self.out, name="net")(nodes, mask, attend)
+        return SMP(hidden=c.hidden, out=self.out, sweeps=self.sweeps, name="net")(
+            nodes, mask, graph.children, graph.parents
+        ), None
+
+
+class _PolicyModule(nn.Module):
+    config: PolicyConfig
+    max_nodes: int
+    sweeps: int
+
+    @nn.compact
+    def __call__(self, nodes, mask, graph: Graph):
+        y, attention = _Body(self.config, self.max_nodes, self.sweeps, name="body")(nodes, mask, graph)
+        mean = y[..., 0]
+        if self.config.kind in ("transformer", "smp"):
+            mean = jnp.tanh(mean)
+        log_std_table = self.param("log_std", nn.initializers.constant(self.config.init_log_std), (NUM_NODE_TYPES,))
+        log_std = log_std_table[graph.types]
+        return mean * mask, log_std, attention
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class Policy:
+    config: PolicyConfig
+    spec: GraphSpec
+    module: nn.Module
+    children: np.ndarray | None
+
+    def graph(self, morph_id: jax.Array) -> Graph:
+        s = self.spec
+        parents = None if s.parents is None else jnp.asarray(s.parents)[morph_id]
+        children = None if self.children is None else jnp.asarray(self.children)[morph_id]
+        return Graph(jnp.asarray(s.adjacency)[morph_id], jnp.asarray(s.node_types)[morph_id], parents, children)
+
+    def init(self, key: jax.Array, obs) -> Any:
+        return self.module.init(key, obs.nodes, obs.mask, self.graph(obs.morph_id))
+
+    def apply(self, params, obs):
+        """(mean [B, N], log_std [B, N], extras) with zero mean on padded nodes."""
+        mean, log_std, attention = self.module.apply(params, obs.nodes, obs.mask, self.graph(obs.morph_id))
+        extras = {"mean": mean, "log_std": log_std}
+        if attention is not None:
+            extras["attention"] = attention
+        return mean, log_std, extras
+
+    def act(self, params, obs, key, deterministic: bool = False):
+        """The one inference function: Gaussian sample (or mean) per node, zero on padding."""
+        mean, log_std, extras = self.apply(params, obs)
+        if deterministic:
+            return mean, extras
+        noise = jax.random.normal(key, mean.shape)
+        return (mean + jnp.exp(log_std) * noise) * obs.mask, extras
+
+
+def make_policy(config: PolicyConfig, spec: GraphSpec) -> Policy:
+    children = None
+    if config.kind == "smp":
+        children = spec.children(config.max_children)
+    sweeps = _tree_depth(spec.parents) if spec.parents is not None else spec.max_nodes
+    module = _PolicyModule(config, spec.max_nodes, sweeps)
+    return Policy(config, spec, module, children)
+
+
+def frozen_optimizer(optimizer: optax.GradientTransformation, params, frozen: tuple[str, ...]):
+    """`optimizer` on every parameter except those under a group named in `frozen`, which
+    optax.set_to_zero keeps at their initial values (gradients still flow through them)."""
+
+    def label(path):
+        return "frozen" if any(part in frozen for part in path) else "train"
+
+    flat = traverse_util.flatten_dict(params)
+    labels = traverse_util.unflatten_dict({path: label(path) for path in flat})
+    return optax.multi_transform({"train": optimizer, "frozen": optax.set_to_zero()}, labels)
+
+
+class _QModule(nn.Module):
+    """Twin critics as one vmapped ensemble; each gives a Q per node from [features, action]."""
+
+    config: PolicyConfig
+    max_nodes: int
+    sweeps: int
+    ensemble: int = 2
+
+    @nn.compact
+    def __call__(self, nodes, mask, graph: Graph, action):
+        x = jnp.concatenate([nodes, action[..., None]], -1)
+        ens = nn.vmap(
+            _Body, variable_axes={"params": 0}, split_rngs={"params": True}, in_axes=None, axis_size=self.ensemble
+        )
+        q_nodes, _ = ens(self.config, self.max_nodes, self.sweeps, name="q")(x, mask, graph)
+        q_nodes = q_nodes[..., 0]  # [ensemble, B, N]
+        if self.config.kind == "smp":
+            return (q_nodes * mask).sum(-1), q_nodes  # SMP sums per-limb values
+        return masked_mean(q_nodes, mask), q_nodes  # Amorpheus: mean over real nodes
+
+
+def make_q(config: PolicyConfig, spec: GraphSpec):
+    """Twin per-node Q: returns (module, graph_fn); apply(params, nodes, mask, graph, action) ->
+    (q [2, B], q_nodes [2, B, N])."""
+    policy = make_policy(config, spec)
+    return _QModule(config, spec.max_nodes, policy.module.sweeps), policy.graph
