@@ -134,7 +134,8 @@ def test_snowflake_frozen_parameters_stay_bit_identical():
     new, first, last, grads = _fit(policy, obs, _target(obs), optimizer, 100, params)
     net, new_net, g = params["params"]["body"]["net"], new["params"]["body"]["net"], grads["params"]["body"]["net"]
     for group in config.frozen:
-        for a, b, grad in zip(jax.tree.leaves(net[group]), jax.tree.leaves(new_net[group]), jax.tree.leaves(g[group])):
+        leaves = (jax.tree.leaves(net[group]), jax.tree.leaves(new_net[group]), jax.tree.leaves(g[group]))
+        for a, b, grad in zip(*leaves, strict=True):
             np.testing.assert_array_equal(a, b)
             assert np.abs(grad).sum() > 0  # gradients flow through frozen layers
     changed = jax.tree.leaves(jax.tree.map(lambda a, b: bool((a != b).any()), net["updater"], new_net["updater"]))
