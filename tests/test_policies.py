@@ -200,3 +200,19 @@ def test_config_validation_names_the_field():
         PolicyConfig(kind="gnn")
     with pytest.raises(ValueError, match="policy.frozen"):
         PolicyConfig(frozen=("encoder", "weights"))
+
+
+def test_every_policy_acts_jitted_on_a_mixed_env_batch():
+    from conftest import cached_env, jitted
+
+    env = cached_env(["walker_7_main", "cheetah_2_back", "hopper_3"], num_envs=2)
+    reset, _ = jitted(env)
+    obs = reset(jax.random.PRNGKey(0)).obs
+    for kind, config in CONFIGS.items():
+        topology = "none" if kind == "transformer" else "morphology"
+        policy = make_policy(config, GraphSpec.from_env(env, topology))
+        params = policy.init(jax.random.PRNGKey(1), obs)
+        action, extras = jax.jit(policy.act)(params, obs, jax.random.PRNGKey(2))
+        assert action.shape == (6, 7) and np.isfinite(action).all(), kind
+        np.testing.assert_array_equal(np.asarray(action)[~np.asarray(obs.mask)], 0.0)
+        assert extras["mean"].shape == extras["log_std"].shape == (6, 7)
