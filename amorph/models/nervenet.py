@@ -41,18 +41,15 @@ class TypedGRU(nn.Module):
         one_hot = jax.nn.one_hot(types, self.num_types, dtype=inputs.dtype)  # [B, N, T]
         h = self.hidden
 
-        def weights(name, fan_in):
-            w = self.param(
-                name,
-                lambda k, s: jax.vmap(lambda kk: ortho()(kk, s[1:]))(jax.random.split(k, s[0])),
-                (self.num_types, fan_in, 3 * h),
-            )
-            return jnp.einsum("bnt,tio->bnio", one_hot, w)
+        def gates(name, x):
+            """Gate pre-activations of every type's weights, then each node's own type."""
+            shape = (self.num_types, x.shape[-1], 3 * h)
+            w = self.param(name, lambda k, s: jax.vmap(lambda kk: ortho()(kk, s[1:]))(jax.random.split(k, s[0])), shape)
+            return jnp.einsum("bnto,bnt->bno", jnp.einsum("bni,tio->bnto", x, w), one_hot)
 
-        wi, wh = weights("input_kernel", inputs.shape[-1]), weights("hidden_kernel", h)
         b = jnp.einsum("bnt,to->bno", one_hot, self.param("bias", bias(), (self.num_types, 3 * h)))
-        gi = jnp.einsum("bni,bnio->bno", inputs, wi) + b
-        gh = jnp.einsum("bni,bnio->bno", state, wh)
+        gi = gates("input_kernel", inputs) + b
+        gh = gates("hidden_kernel", state)
         r = jax.nn.sigmoid(gi[..., :h] + gh[..., :h])
         z = jax.nn.sigmoid(gi[..., h : 2 * h] + gh[..., h : 2 * h])
         n = jnp.tanh(gi[..., 2 * h :] + r * gh[..., 2 * h :])

@@ -1,0 +1,271 @@
+"""PPO as one pure, jitted update over the whole multi-morphology batch.
+
+    update(state):
+      rollout    lax.scan over `rollout` control steps: normalise -> act -> value -> env.step
+      gae        reverse lax.scan; bootstrap through truncation, not through termination
+      optimise   lax.scan over epochs x (shuffled) minibatches of the flattened rollout
+Multi-task loss is unitary scalarisation: one mean over all samples of all morphologies.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import optax
+from flax import linen as nn
+from flax import struct
+
+from amorph.models import Policy, frozen_optimizer
+from amorph.models.common import MLP
+from amorph.normalizer import Normalizer
+
+
+@dataclasses.dataclass(frozen=True)
+class PPOConfig:
+    num_envs: int = 16  # environments per morphology
+    rollout: int = 64  # control steps per environment per update
+    epochs: int = 10  # passes over each rollout
+    minibatches: int = 8  # minibatches per epoch
+    clip: float = 0.1  # ratio clip epsilon
+    lr: float = 3e-4  # Adam learning rate, decayed linearly to 0 over training
+    gamma: float = 0.99  # discount
+    lam: float = 0.95  # GAE lambda
+    max_grad_norm: float = 5.0  # global-norm gradient clip
+    entropy: float = 0.0  # entropy bonus weight
+    value_coef: float = 0.5  # value-loss weight
+    obs_clip: float = 5.0  # normalised observations are clipped to +-obs_clip
+
+    def __post_init__(self):
+        for name in ("num_envs", "rollout", "epochs", "minibatches"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"ppo.{name} must be >= 1, got {getattr(self, name)}")
+        if not 0 < self.clip < 1:
+            raise ValueError(f"ppo.clip must be in (0, 1), got {self.clip}")
+        if not (0 < self.gamma <= 1 and 0 <= self.lam <= 1):
+            raise ValueError("ppo.gamma must be in (0, 1] and ppo.lam in [0, 1]")
+        if self.lr <= 0:
+            raise ValueError(f"ppo.lr must be > 0, got {self.lr}")
+
+
+class ValueMLP(nn.Module):
+    """PPO critic on the flat padded observation (as NerveNet and Snowflake used)."""
+
+    @nn.compact
+    def __call__(self, nodes, mask):
+        flat = (nodes * mask[..., None]).reshape(nodes.shape[0], -1)
+        return MLP((64, 64, 1), final_act=False)(flat)[:, 0]
+
+
+@struct.dataclass
+class TrainState:
+    params: Any  # {"policy": ..., "value": ...}
+    opt_state: Any
+    normalizer: Normalizer
+    env_state: Any  # brax State of the batch
+    key: jax.Array
+    update: jax.Array  # [] int32 updates done
+    env_steps: jax.Array  # [] int32 environment steps done
+
+
+@struct.dataclass
+class Rollout:
+    obs: jax.Array  # [T, B, N, F] normalised
+    mask: jax.Array  # [T, B, N]
+    morph_id: jax.Array  # [T, B]
+    action: jax.Array  # [T, B, N]
+    logp: jax.Array  # [T, B]
+    value: jax.Array  # [T, B]
+    reward: jax.Array  # [T, B]
+    done: jax.Array  # [T, B]
+    truncation: jax.Array  # [T, B]
+    final_value: jax.Array  # [T, B] V of the observation before an auto-reset
+    final_return: jax.Array  # [T, B] return of an episode that ended here
+
+
+def action_mask(policy: Policy, obs) -> jax.Array:
+    """Real, actuated nodes: the root's output is discarded by the environment."""
+    types = jnp.asarray(policy.spec.node_types)[obs.morph_id]
+    return obs.mask & (types != 0)
+
+
+def gaussian_logp(action, mean, log_std, mask) -> jax.Array:
+    """[B] log-density of per-node Gaussians summed over masked nodes."""
+    z = (action - mean) / jnp.exp(log_std)
+    per_node = -0.5 * jnp.square(z) - log_std - 0.5 * jnp.log(2 * jnp.pi)
+    return (per_node * mask).sum(-1)
+
+
+def compute_gae(reward, value, done, truncation, final_value, last_value, gamma, lam):
+    """Advantages and returns [T, B].
+
+    At a terminal step nothing is bootstrapped; at a truncated step the value of the final
+    observation (before the auto-reset) is; otherwise the value of the next step.
+    """
+    next_value = jnp.concatenate([value[1:], last_value[None]], 0)
+    bootstrap = jnp.where(done > 0, truncation * final_value, next_value)
+    delta = reward + gamma * bootstrap - value
+
+    def back(carry, x):
+        d, delta_t = x
+        adv = delta_t + gamma * lam * (1.0 - d) * carry
+        return adv, adv
+
+    _, adv = jax.lax.scan(back, jnp.zeros_like(last_value), (done, delta), reverse=True)
+    return adv, adv + value
+
+
+def ppo_loss(params, policy: Policy, value_fn, batch: dict, config: PPOConfig):
+    """Clipped surrogate + value loss - entropy bonus; returns (loss, metrics)."""
+    from envs.batch import GraphObs  # noqa: PLC0415
+
+    obs = GraphObs(batch["obs"], batch["mask"], batch["morph_id"])
+    mean, log_std, _ = policy.apply(params["policy"], obs)
+    amask = action_mask(policy, obs)
+    logp = gaussian_logp(batch["action"], mean, log_std, amask)
+    log_ratio = logp - batch["logp"]
+    ratio = jnp.exp(log_ratio)
+    adv = batch["advantage"]
+    surrogate = jnp.minimum(ratio * adv, jnp.clip(ratio, 1 - config.clip, 1 + config.clip) * adv)
+    policy_loss = -surrogate.mean()
+    value = value_fn(params["value"], obs.nodes, obs.mask)
+    value_loss = 0.5 * jnp.square(value - batch["return"]).mean()
+    entropy = ((0.5 + 0.5 * jnp.log(2 * jnp.pi) + log_std) * amask).sum(-1).mean()
+    loss = policy_loss + config.value_coef * value_loss - config.entropy * entropy
+    metrics = {
+        "policy_loss": policy_loss,
+        "value_loss": value_loss,
+        "entropy": entropy,
+        "approx_kl": ((ratio - 1) - log_ratio).mean(),
+        "clip_fraction": (jnp.abs(ratio - 1) > config.clip).mean(),
+    }
+    return loss, metrics
+
+
+class PPO:
+    """Binds an environment batch, a policy and a config into init / update functions."""
+
+    def __init__(self, env, policy: Policy, config: PPOConfig, total_steps: int, frozen: tuple[str, ...] = ()):
+        self.env, self.policy, self.config = env, policy, config
+        self.value_module = ValueMLP()
+        self.steps_per_update = env.batch_size * config.rollout
+        if env.batch_size * config.rollout % config.minibatches:
+            raise ValueError(
+                f"ppo.minibatches={config.minibatches} must divide the rollout size {self.steps_per_update}"
+            )
+        self.num_updates = max(1, total_steps // self.steps_per_update)
+        self.frozen = frozen
+
+    def _optimizer(self, params):
+        c = self.config
+        schedule = optax.linear_schedule(c.lr, 0.0, self.num_updates * c.epochs * c.minibatches)
+        base = optax.chain(optax.clip_by_global_norm(c.max_grad_norm), optax.adam(schedule))
+        return frozen_optimizer(base, params, self.frozen)
+
+    def value_fn(self, params, nodes, mask):
+        return self.value_module.apply(params, nodes, mask)
+
+    def init(self, key: jax.Array) -> TrainState:
+        k_env, k_pi, k_v, k_run = jax.random.split(key, 4)
+        env_state = self.env.reset(k_env)
+        obs = env_state.obs
+        params = {
+            "policy": self.policy.init(k_pi, obs),
+            "value": self.value_module.init(k_v, obs.nodes, obs.mask),
+        }
+        normalizer = Normalizer.create(self.env.feature_size)
+        opt_state = self._optimizer(params).init(params)
+        zero = jnp.zeros((), jnp.int32)
+        return TrainState(params, opt_state, normalizer, env_state, k_run, zero, zero)
+
+    def _rollout(self, state: TrainState, key):
+        config = self.config
+
+        def one_step(carry, key):
+            env_state, normalizer = carry
+            obs = env_state.obs
+            normalizer = normalizer.update(obs.nodes, obs.mask)
+            nobs = obs.replace(nodes=normalizer(obs.nodes, obs.mask, config.obs_clip))
+            action, extras = self.policy.act(state.params["policy"], nobs, key)
+            logp = gaussian_logp(action, extras["mean"], extras["log_std"], action_mask(self.policy, nobs))
+            value = self.value_fn(state.params["value"], nobs.nodes, nobs.mask)
+            nxt = self.env.step(env_state, action)
+            final = normalizer(nxt.info["last_obs"], obs.mask, config.obs_clip)
+            record = Rollout(
+                obs=nobs.nodes,
+                mask=obs.mask,
+                morph_id=obs.morph_id,
+                action=action,
+                logp=logp,
+                value=value,
+                reward=nxt.reward,
+                done=nxt.done,
+                truncation=nxt.info["truncation"],
+                final_value=self.value_fn(state.params["value"], final, obs.mask),
+                final_return=nxt.info["final_return"],
+            )
+            return (nxt, normalizer), record
+
+        keys = jax.random.split(key, config.rollout)
+        (env_state, normalizer), rollout = jax.lax.scan(one_step, (state.env_state, state.normalizer), keys)
+        return env_state, normalizer, rollout
+
+    def update(self, state: TrainState) -> tuple[TrainState, dict]:
+        """One PPO update; metrics hold losses, KL, clipped fraction and per-morphology returns."""
+        c = self.config
+        key, k_roll, k_perm = jax.random.split(state.key, 3)
+        env_state, normalizer, ro = self._rollout(state, k_roll)
+        last_obs = normalizer(env_state.obs.nodes, env_state.obs.mask, c.obs_clip)
+        last_value = self.value_fn(state.params["value"], last_obs, env_state.obs.mask)
+        adv, ret = compute_gae(ro.reward, ro.value, ro.done, ro.truncation, ro.final_value, last_value, c.gamma, c.lam)
+        flat = {
+            "obs": ro.obs,
+            "mask": ro.mask,
+            "morph_id": ro.morph_id,
+            "action": ro.action,
+            "logp": ro.logp,
+            "advantage": adv,
+            "return": ret,
+        }
+        flat = jax.tree.map(lambda x: x.reshape((-1,) + x.shape[2:]), flat)
+        flat["advantage"] = (flat["advantage"] - flat["advantage"].mean()) / (flat["advantage"].std() + 1e-8)
+        optimizer = self._optimizer(state.params)
+        grad_fn = jax.value_and_grad(ppo_loss, has_aux=True)
+
+        def minibatch_step(carry, batch):
+            params, opt_state = carry
+            (_, metrics), grads = grad_fn(params, self.policy, self.value_fn, batch, c)
+            updates, opt_state = optimizer.update(grads, opt_state, params)
+            return (optax.apply_updates(params, updates), opt_state), metrics
+
+        def epoch(carry, key):
+            perm = jax.random.permutation(key, self.steps_per_update)
+            batches = jax.tree.map(lambda x: x[perm].reshape((c.minibatches, -1) + x.shape[1:]), flat)
+            return jax.lax.scan(minibatch_step, carry, batches)
+
+        (params, opt_state), metrics = jax.lax.scan(
+            epoch, (state.params, state.opt_state), jax.random.split(k_perm, c.epochs)
+        )
+        metrics = jax.tree.map(jnp.mean, metrics)
+        metrics.update(self._episode_metrics(ro))
+        new_state = TrainState(
+            params,
+            opt_state,
+            normalizer,
+            env_state,
+            key,
+            state.update + 1,
+            state.env_steps + self.steps_per_update,
+        )
+        return new_state, metrics
+
+    def _episode_metrics(self, ro: Rollout) -> dict:
+        k = len(self.env.morphologies)
+        onehot = jax.nn.one_hot(jnp.asarray(np.asarray(self.env.morph_id)), k)  # [B, K]
+        ended = jnp.einsum("tb,bk->k", ro.done, onehot)
+        total = jnp.einsum("tb,bk->k", ro.done * ro.final_return, onehot)
+        step_reward = jnp.einsum("tb,bk->k", ro.reward, onehot) / (ro.reward.shape[0] * onehot.sum(0))
+        return {"episodes": ended, "episode_return": total / jnp.maximum(ended, 1.0), "step_reward": step_reward}

@@ -1,0 +1,145 @@
+"""The one typed configuration of a training run, its presets, and the CLI derived from it.
+
+Every field of every nested dataclass becomes a flag `--section.field` (for example
+`--ppo.lr 1e-4`, `--policy.kind nervenet`); `--preset NAME` starts from a named preset.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import types
+import typing
+
+from amorph.algos.ppo import PPOConfig
+from amorph.models import PolicyConfig
+
+
+@dataclasses.dataclass(frozen=True)
+class Config:
+    morphologies: tuple[str, ...] = ("cheetah_2_back", "cheetah_3_front")  # names, benchmarks or XML paths
+    split: str = "train"  # which split of a benchmark name to train on
+    algo: str = "ppo"  # learner (ppo)
+    total_steps: int = 200_000  # environment steps over all morphologies
+    seed: int = 0  # PRNG seed of the run
+    physics: str = "original"  # envs.PHYSICS preset
+    episode_length: int = 1000  # control steps before truncation
+    checkpoint_every: int = 10  # updates between checkpoints (and at the end)
+    policy: PolicyConfig = PolicyConfig()
+    ppo: PPOConfig = PPOConfig()
+
+    def __post_init__(self):
+        if self.total_steps < 1:
+            raise ValueError(f"total_steps must be >= 1, got {self.total_steps}")
+        if self.split not in ("train", "test"):
+            raise ValueError(f"split must be train or test, got {self.split!r}")
+        if self.algo != "ppo":
+            raise ValueError(f"algo must be 'ppo' (TD3 is not available yet), got {self.algo!r}")
+        if self.checkpoint_every < 1:
+            raise ValueError(f"checkpoint_every must be >= 1, got {self.checkpoint_every}")
+
+    def to_json(self) -> str:
+        return json.dumps(dataclasses.asdict(self), indent=2)
+
+    @classmethod
+    def from_json(cls, text: str) -> Config:
+        return from_dict(cls, json.loads(text))
+
+
+def from_dict(cls, data: dict):
+    hints = typing.get_type_hints(cls)
+    kwargs = {}
+    for f in dataclasses.fields(cls):
+        if f.name not in data:
+            continue
+        value = data[f.name]
+        if dataclasses.is_dataclass(hints[f.name]):
+            value = from_dict(hints[f.name], value)
+        elif isinstance(value, list):
+            value = tuple(value)
+        kwargs[f.name] = value
+    return cls(**kwargs)
+
+
+_CENTIPEDE_PPO = PPOConfig(num_envs=64, rollout=32, minibatches=8)
+PRESETS: dict[str, Config] = {
+    "default": Config(),
+    "snowflake-centipede20": Config(
+        morphologies=("centipede_20",),
+        total_steps=10_000_000,
+        policy=PolicyConfig(kind="snowflake"),
+        ppo=_CENTIPEDE_PPO,
+    ),
+    "nervenet-centipede20": Config(
+        morphologies=("centipede_20",),
+        total_steps=10_000_000,
+        policy=PolicyConfig(kind="nervenet"),
+        ppo=_CENTIPEDE_PPO,
+    ),
+    "mlp-centipede20": Config(
+        morphologies=("centipede_20",), total_steps=10_000_000, policy=PolicyConfig(kind="mlp"), ppo=_CENTIPEDE_PPO
+    ),
+}
+
+
+def _flags(cls, prefix: str = ""):
+    hints = typing.get_type_hints(cls)
+    for f in dataclasses.fields(cls):
+        kind = hints[f.name]
+        if dataclasses.is_dataclass(kind):
+            yield from _flags(kind, f"{prefix}{f.name}.")
+        else:
+            yield prefix + f.name, kind
+
+
+def _convert(kind, text: str):
+    origin = typing.get_origin(kind)
+    if origin is tuple:
+        return tuple(x for x in text.split(",") if x)
+    if origin in (typing.Union, types.UnionType):
+        kind = next(k for k in typing.get_args(kind) if k is not type(None))
+    if kind is bool:
+        if text.lower() not in ("true", "false", "1", "0"):
+            raise argparse.ArgumentTypeError(f"expected true or false, got {text!r}")
+        return text.lower() in ("true", "1")
+    return kind(text)
+
+
+def _replace(config, path: list[str], value):
+    if len(path) == 1:
+        return dataclasses.replace(config, **{path[0]: value})
+    inner = getattr(config, path[0])
+    return dataclasses.replace(config, **{path[0]: _replace(inner, path[1:], value)})
+
+
+def parser(description: str) -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(description=description, formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    p.add_argument("--preset", default="default", choices=sorted(PRESETS), help="starting configuration")
+    p.add_argument("--run-dir", default=None, help="where logs and checkpoints go (default runs/<preset>-<seed>)")
+    p.add_argument("--resume", default=None, metavar="RUN_DIR", help="continue a stopped run from its checkpoint")
+    p.add_argument("--max-updates", type=int, default=None, help="stop after this many updates in this process")
+    for flag, kind in _flags(Config):
+        default = PRESETS["default"]
+        for part in flag.split("."):
+            default = getattr(default, part)
+        shown = ",".join(default) if isinstance(default, tuple) else default
+        p.add_argument(f"--{flag}", type=str, default=None, help=f"{kind} (default {shown})")
+    return p
+
+
+def from_args(args: argparse.Namespace) -> Config:
+    """The preset with every flag given on the command line applied; errors name the field."""
+    config = PRESETS[args.preset]
+    for flag, kind in _flags(Config):
+        text = getattr(args, flag.replace(".", "_"), None)
+        if text is None:
+            text = vars(args).get(flag)
+        if text is None:
+            continue
+        try:
+            value = _convert(kind, text)
+        except (ValueError, argparse.ArgumentTypeError) as err:
+            raise ValueError(f"--{flag}: {err}") from None
+        config = _replace(config, flag.split("."), value)
+    return config

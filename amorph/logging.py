@@ -1,0 +1,82 @@
+"""Progress on the terminal, a CSV learning curve, TensorBoard events, and a plot of the curve."""
+
+from __future__ import annotations
+
+import csv
+import pathlib
+import time
+
+import numpy as np
+
+
+class RunLogger:
+    def __init__(self, run_dir: pathlib.Path, morphologies: list[str], resume: bool):
+        self.dir = pathlib.Path(run_dir)
+        self.names = morphologies
+        self.csv_path = self.dir / "progress.csv"
+        self.columns = ["update", "env_steps", "steps_per_s", "mean_return", "step_reward"]
+        self.columns += [f"return/{n}" for n in morphologies]
+        self.columns += ["policy_loss", "value_loss", "entropy", "approx_kl", "clip_fraction"]
+        if not (resume and self.csv_path.exists()):
+            with self.csv_path.open("w", newline="") as f:
+                csv.writer(f).writerow(self.columns)
+        from tensorboardX import SummaryWriter  # noqa: PLC0415
+
+        self.tb = SummaryWriter(str(self.dir / "tensorboard"))
+        self.last_time = time.perf_counter()
+        self.last_steps = None
+
+    def log(self, update: int, env_steps: int, metrics: dict) -> dict:
+        now = time.perf_counter()
+        rate = 0.0 if self.last_steps is None else (env_steps - self.last_steps) / max(now - self.last_time, 1e-9)
+        self.last_time, self.last_steps = now, env_steps
+        returns = np.asarray(metrics["episode_return"])
+        episodes = np.asarray(metrics["episodes"])
+        seen = episodes > 0
+        row = {
+            "update": update,
+            "env_steps": env_steps,
+            "steps_per_s": rate,
+            "mean_return": float(returns[seen].mean()) if seen.any() else float("nan"),
+            "step_reward": float(np.mean(metrics["step_reward"])),
+        }
+        for name, value, ok in zip(self.names, returns, seen, strict=True):
+            row[f"return/{name}"] = float(value) if ok else float("nan")
+        for key in ("policy_loss", "value_loss", "entropy", "approx_kl", "clip_fraction"):
+            row[key] = float(metrics[key])
+        with self.csv_path.open("a", newline="") as f:
+            csv.writer(f).writerow([row[c] for c in self.columns])
+        for key, value in row.items():
+            if key != "update" and np.isfinite(value):
+                self.tb.add_scalar(key, value, env_steps)
+        self.tb.flush()
+        print(
+            f"update {update:5d}  steps {env_steps:>10,d}  {rate:9.0f} steps/s  return {row['mean_return']:9.1f}  "
+            f"reward/step {row['step_reward']:7.3f}  "
+            f"kl {row['approx_kl']:.4f}  clipped {row['clip_fraction']:.3f}",
+            flush=True,
+        )
+        return row
+
+    def plot(self) -> pathlib.Path:
+        import matplotlib  # noqa: PLC0415
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt  # noqa: PLC0415
+
+        data = np.genfromtxt(self.csv_path, delimiter=",", names=True, deletechars="")
+        data = np.atleast_1d(data)
+        fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 4))
+        for name in self.names:
+            ax.plot(data["env_steps"], data[f"return/{name}"], ".-", label=name)
+        ax.set_xlabel("environment steps")
+        ax.set_ylabel("episode return")
+        ax.legend(fontsize=8)
+        bx.plot(data["env_steps"], data["step_reward"])
+        bx.set_xlabel("environment steps")
+        bx.set_ylabel("mean reward per control step")
+        fig.tight_layout()
+        out = self.dir / "learning_curve.png"
+        fig.savefig(out, dpi=100)
+        plt.close(fig)
+        return out
