@@ -21,7 +21,8 @@ if "--help" not in sys.argv and "-h" not in sys.argv:
 import jax  # noqa: E402
 
 import envs  # noqa: E402
-from amorph import checkpoint, config as config_lib  # noqa: E402
+from amorph import checkpoint  # noqa: E402
+from amorph import config as config_lib
 from amorph.algos.ppo import PPO  # noqa: E402
 from amorph.logging import RunLogger  # noqa: E402
 from amorph.models import GraphSpec, make_policy  # noqa: E402

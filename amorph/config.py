@@ -21,7 +21,7 @@ class Config:
     morphologies: tuple[str, ...] = ("cheetah_2_back", "cheetah_3_front")  # names, benchmarks or XML paths
     split: str = "train"  # which split of a benchmark name to train on
     algo: str = "ppo"  # learner (ppo)
-    total_steps: int = 200_000  # environment steps over all morphologies
+    total_steps: int = 65_536  # environment steps over all morphologies
     seed: int = 0  # PRNG seed of the run
     physics: str = "original"  # envs.PHYSICS preset
     episode_length: int = 1000  # control steps before truncation

@@ -118,6 +118,11 @@ def compute_gae(reward, value, done, truncation, final_value, last_value, gamma,
     return adv, adv + value
 
 
+def clipped_surrogate(ratio: jax.Array, advantage: jax.Array, clip: float) -> jax.Array:
+    """Mean of min(r A, clip(r, 1 - eps, 1 + eps) A): PPO's objective, to be maximised."""
+    return jnp.minimum(ratio * advantage, jnp.clip(ratio, 1 - clip, 1 + clip) * advantage).mean()
+
+
 def ppo_loss(params, policy: Policy, value_fn, batch: dict, config: PPOConfig):
     """Clipped surrogate + value loss - entropy bonus; returns (loss, metrics)."""
     from envs.batch import GraphObs  # noqa: PLC0415
@@ -128,9 +133,7 @@ def ppo_loss(params, policy: Policy, value_fn, batch: dict, config: PPOConfig):
     logp = gaussian_logp(batch["action"], mean, log_std, amask)
     log_ratio = logp - batch["logp"]
     ratio = jnp.exp(log_ratio)
-    adv = batch["advantage"]
-    surrogate = jnp.minimum(ratio * adv, jnp.clip(ratio, 1 - config.clip, 1 + config.clip) * adv)
-    policy_loss = -surrogate.mean()
+    policy_loss = -clipped_surrogate(ratio, batch["advantage"], config.clip)
     value = value_fn(params["value"], obs.nodes, obs.mask)
     value_loss = 0.5 * jnp.square(value - batch["return"]).mean()
     entropy = ((0.5 + 0.5 * jnp.log(2 * jnp.pi) + log_std) * amask).sum(-1).mean()

@@ -1,0 +1,128 @@
+"""PPO: GAE, the clipped objective, the normaliser, config errors, checkpoints and exact resume."""
+
+import dataclasses
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import train
+from amorph import checkpoint
+from amorph.algos.ppo import PPOConfig, clipped_surrogate, compute_gae, gaussian_logp
+from amorph.config import Config, from_args, parser
+from amorph.models import PolicyConfig
+from amorph.normalizer import Normalizer
+
+
+def test_gae_matches_a_python_loop_with_truncation_and_termination():
+    rng = np.random.default_rng(0)
+    t, b, gamma, lam = 7, 3, 0.9, 0.8
+    reward, value = rng.normal(size=(t, b)), rng.normal(size=(t, b))
+    final_value, last_value = rng.normal(size=(t, b)), rng.normal(size=b)
+    done, trunc = np.zeros((t, b)), np.zeros((t, b))
+    done[2, 0] = 1  # terminated: no bootstrap
+    done[4, 1] = trunc[4, 1] = 1  # truncated: bootstrap from the final observation's value
+    adv, ret = compute_gae(*(jnp.asarray(x) for x in (reward, value, done, trunc, final_value, last_value)), gamma, lam)
+    expected = np.zeros((t, b))
+    for j in range(b):
+        running = 0.0
+        for i in reversed(range(t)):
+            if done[i, j]:
+                boot, running = (final_value[i, j] if trunc[i, j] else 0.0), 0.0
+            else:
+                boot = value[i + 1, j] if i + 1 < t else last_value[j]
+            delta = reward[i, j] + gamma * boot - value[i, j]
+            running = delta + gamma * lam * running
+            expected[i, j] = running
+    np.testing.assert_allclose(adv, expected, rtol=1e-5, atol=1e-6)
+    np.testing.assert_allclose(ret, expected + value, rtol=1e-5, atol=1e-6)
+
+
+def test_clipped_surrogate_by_hand():
+    # eps 0.2: min(0.5*1, 0.8*1) = 0.5; min(-1, -1) = -1; min(1.5*2, 1.2*2) = 2.4; mean 1.9 / 3.
+    value = clipped_surrogate(jnp.array([0.5, 1.0, 1.5]), jnp.array([1.0, -1.0, 2.0]), 0.2)
+    np.testing.assert_allclose(float(value), 1.9 / 3, rtol=1e-6)
+
+
+def test_gaussian_logp_by_hand_and_masked():
+    # N(0.5 | mean 0, std e^0.1): -0.5 (0.5 / e^0.1)^2 - 0.1 - 0.5 log(2 pi); the masked node adds nothing.
+    logp = gaussian_logp(jnp.array([[0.5, 9.0]]), jnp.zeros((1, 2)), jnp.full((1, 2), 0.1), jnp.array([[True, False]]))
+    expected = -0.5 * (0.5 / np.exp(0.1)) ** 2 - 0.1 - 0.5 * np.log(2 * np.pi)
+    np.testing.assert_allclose(float(logp[0]), expected, rtol=1e-6)
+
+
+def test_normalizer_ignores_padded_nodes():
+    rng = np.random.default_rng(1)
+    real = [rng.normal(2.0, 3.0, size=(5, 4)), rng.normal(-1.0, 0.5, size=(3, 4))]
+    nodes = np.full((2, 6, 4), 1e3, np.float32)  # padding holds garbage
+    mask = np.zeros((2, 6), bool)
+    for i, r in enumerate(real):
+        nodes[i, : len(r)], mask[i, : len(r)] = r, True
+    norm = Normalizer.create(4).update(jnp.asarray(nodes[:1]), jnp.asarray(mask[:1]))
+    norm = norm.update(jnp.asarray(nodes[1:]), jnp.asarray(mask[1:]))
+    stacked = np.concatenate(real)
+    np.testing.assert_allclose(norm.mean, stacked.mean(0), rtol=1e-5)
+    np.testing.assert_allclose(norm.var, stacked.var(0), rtol=1e-4)
+    assert float(norm.count) == 8
+    out = norm(jnp.asarray(nodes), jnp.asarray(mask))
+    np.testing.assert_array_equal(np.asarray(out)[~mask], 0.0)
+
+
+def test_config_errors_name_the_field():
+    with pytest.raises(ValueError, match="ppo.clip"):
+        PPOConfig(clip=1.5)
+    with pytest.raises(ValueError, match="ppo.minibatches"):
+        PPOConfig(minibatches=0)
+    with pytest.raises(ValueError, match="total_steps"):
+        Config(total_steps=0)
+    with pytest.raises(ValueError, match="--ppo.lr"):
+        from_args(parser("t").parse_args(["--ppo.lr", "fast"]))
+    with pytest.raises(ValueError, match="policy.kind"):
+        from_args(parser("t").parse_args(["--policy.kind", "gnn"]))
+    config = from_args(parser("t").parse_args(["--ppo.lr", "1e-4", "--morphologies", "walker_2_main,hopper_3"]))
+    assert config.ppo.lr == 1e-4 and config.morphologies == ("walker_2_main", "hopper_3")
+    assert Config.from_json(config.to_json()) == config
+
+
+TINY = Config(
+    morphologies=("cheetah_2_back",),
+    total_steps=64,
+    checkpoint_every=1,
+    policy=PolicyConfig(kind="mlp"),
+    ppo=PPOConfig(num_envs=2, rollout=16, epochs=2, minibatches=2),
+)
+
+
+def test_stop_and_resume_is_bit_identical(tmp_path):
+    """Two updates in one go equal one update, a stop, and a resume from the checkpoint."""
+    straight = train.run(TINY, tmp_path / "straight", resume=False)
+    train.run(TINY, tmp_path / "split", resume=False, max_updates=1)
+    assert checkpoint.manager(tmp_path / "split").latest_step() == 1
+    resumed = train.run(checkpoint.read_config(tmp_path / "split"), tmp_path / "split", resume=True)
+    assert int(resumed.update) == int(straight.update) == 2
+    for a, b in zip(jax.tree.leaves(straight.params), jax.tree.leaves(resumed.params), strict=True):
+        np.testing.assert_array_equal(a, b)
+    for a, b in zip(jax.tree.leaves(straight.normalizer), jax.tree.leaves(resumed.normalizer), strict=True):
+        np.testing.assert_array_equal(a, b)
+    np.testing.assert_array_equal(straight.key, resumed.key)
+    assert (tmp_path / "split" / "progress.csv").read_text().count("\n") == 3  # header + 2 updates
+    assert (tmp_path / "split" / "learning_curve.png").stat().st_size > 0
+    assert any((tmp_path / "split" / "tensorboard").iterdir())
+    # The checkpoint restores the same actions.
+    learner = train.build(TINY)
+    restored = checkpoint.restore(checkpoint.manager(tmp_path / "straight"), learner.init(jax.random.PRNGKey(9)))
+    obs = restored.env_state.obs
+    a1, _ = learner.policy.act(straight.params["policy"], obs, jax.random.PRNGKey(0), deterministic=True)
+    a2, _ = learner.policy.act(restored.params["policy"], obs, jax.random.PRNGKey(0), deterministic=True)
+    np.testing.assert_array_equal(a1, a2)
+
+
+def test_checkpoint_of_another_model_is_refused(tmp_path):
+    train.run(TINY, tmp_path / "run", resume=False, max_updates=1)
+    other = dataclasses.replace(TINY, policy=PolicyConfig(kind="nervenet", hidden=8, steps=1))
+    learner = train.build(other)
+    with pytest.raises(ValueError, match="does not match this model"):
+        checkpoint.restore(checkpoint.manager(tmp_path / "run"), learner.init(jax.random.PRNGKey(0)))
+    with pytest.raises(FileNotFoundError, match="no config.json"):
+        checkpoint.read_config(tmp_path / "nothing")
