@@ -13,7 +13,7 @@ import optax
 import pytest
 
 import envs
-from amorph.models import GraphSpec, PolicyConfig, frozen_optimizer, make_policy, make_q
+from amorph.models import GraphSpec, PolicyConfig, frozen_optimizer, make_graph_value, make_policy, make_q
 from amorph.models.nervenet import aggregate_mean
 from envs.batch import GraphObs
 
@@ -216,3 +216,20 @@ def test_every_policy_acts_jitted_on_a_mixed_env_batch():
         assert action.shape == (6, 7) and np.isfinite(action).all(), kind
         np.testing.assert_array_equal(np.asarray(action)[~np.asarray(obs.mask)], 0.0)
         assert extras["mean"].shape == extras["log_std"].shape == (6, 7)
+
+
+@pytest.mark.parametrize("kind", ["nervenet", "transformer"])
+def test_graph_value_head_is_padding_invariant(kind):
+    config = CONFIGS[kind]
+    topology = config.topology
+    spec_a, obs_a = _batch(MIXED, 7, topology)
+    spec_b, obs_b = _batch(MIXED, 9, topology, pad_value=-3.0)
+    obs_b = obs_b.replace(nodes=obs_b.nodes.at[:, :7].set(obs_a.nodes))
+    value_a, value_b = make_graph_value(config, spec_a), make_graph_value(config, spec_b)
+    graph_a = make_policy(config, spec_a).graph(obs_a.morph_id)
+    graph_b = make_policy(config, spec_b).graph(obs_b.morph_id)
+    params = value_a.init(jax.random.PRNGKey(6), obs_a.nodes, obs_a.mask, graph_a)
+    v_a = value_a.apply(params, obs_a.nodes, obs_a.mask, graph_a)
+    v_b = value_b.apply(params, obs_b.nodes, obs_b.mask, graph_b)
+    assert v_a.shape == (3,)
+    np.testing.assert_allclose(v_a, v_b, atol=1e-5)

@@ -126,3 +126,25 @@ def test_checkpoint_of_another_model_is_refused(tmp_path):
         checkpoint.restore(checkpoint.manager(tmp_path / "run"), learner.init(jax.random.PRNGKey(0)))
     with pytest.raises(FileNotFoundError, match="no config.json"):
         checkpoint.read_config(tmp_path / "nothing")
+
+
+def test_graph_value_critic_trains(tmp_path):
+    config = dataclasses.replace(
+        TINY, policy=PolicyConfig(kind="nervenet", hidden=8, steps=1), ppo=dataclasses.replace(TINY.ppo, value="graph")
+    )
+    state = train.run(config, tmp_path / "graph", resume=False, max_updates=1)
+    assert int(state.update) == 1
+    assert all(np.isfinite(x).all() for x in jax.tree.leaves(state.params))
+    assert "body" in state.params["value"]["params"]  # the value head is a graph network
+
+
+def test_default_ppo_run_improves_reward(tmp_path):
+    """The README's default run, cut to 14 updates (28,672 steps): the mean reward per control step
+    of the last three updates beats the first three by at least 0.1 (the full default run goes
+    from -0.13 to about +0.5 per step, mostly forward velocity)."""
+    config = dataclasses.replace(Config(), total_steps=14 * 2048, checkpoint_every=100)
+    train.run(config, tmp_path / "learn", resume=False)
+    rows = np.genfromtxt(tmp_path / "learn" / "progress.csv", delimiter=",", names=True, deletechars="")
+    assert len(rows) == 14
+    first, last = rows["step_reward"][:3].mean(), rows["step_reward"][-3:].mean()
+    assert last > first + 0.1, (first, last)

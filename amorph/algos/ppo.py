@@ -19,7 +19,7 @@ import optax
 from flax import linen as nn
 from flax import struct
 
-from amorph.models import Policy, frozen_optimizer
+from amorph.models import Policy, frozen_optimizer, make_graph_value
 from amorph.models.common import MLP
 from amorph.normalizer import Normalizer
 
@@ -38,6 +38,7 @@ class PPOConfig:
     entropy: float = 0.0  # entropy bonus weight
     value_coef: float = 0.5  # value-loss weight
     obs_clip: float = 5.0  # normalised observations are clipped to +-obs_clip
+    value: str = "mlp"  # critic: "mlp" on the flat observation, or "graph" (the policy's network kind)
 
     def __post_init__(self):
         for name in ("num_envs", "rollout", "epochs", "minibatches"):
@@ -47,6 +48,8 @@ class PPOConfig:
             raise ValueError(f"ppo.clip must be in (0, 1), got {self.clip}")
         if not (0 < self.gamma <= 1 and 0 <= self.lam <= 1):
             raise ValueError("ppo.gamma must be in (0, 1] and ppo.lam in [0, 1]")
+        if self.value not in ("mlp", "graph"):
+            raise ValueError(f"ppo.value must be 'mlp' or 'graph', got {self.value!r}")
         if self.lr <= 0:
             raise ValueError(f"ppo.lr must be > 0, got {self.lr}")
 
@@ -55,7 +58,7 @@ class ValueMLP(nn.Module):
     """PPO critic on the flat padded observation (as NerveNet and Snowflake used)."""
 
     @nn.compact
-    def __call__(self, nodes, mask):
+    def __call__(self, nodes, mask, graph=None):
         flat = (nodes * mask[..., None]).reshape(nodes.shape[0], -1)
         return MLP((64, 64, 1), final_act=False)(flat)[:, 0]
 
@@ -134,7 +137,7 @@ def ppo_loss(params, policy: Policy, value_fn, batch: dict, config: PPOConfig):
     log_ratio = logp - batch["logp"]
     ratio = jnp.exp(log_ratio)
     policy_loss = -clipped_surrogate(ratio, batch["advantage"], config.clip)
-    value = value_fn(params["value"], obs.nodes, obs.mask)
+    value = value_fn(params["value"], obs)
     value_loss = 0.5 * jnp.square(value - batch["return"]).mean()
     entropy = ((0.5 + 0.5 * jnp.log(2 * jnp.pi) + log_std) * amask).sum(-1).mean()
     loss = policy_loss + config.value_coef * value_loss - config.entropy * entropy
@@ -153,7 +156,7 @@ class PPO:
 
     def __init__(self, env, policy: Policy, config: PPOConfig, total_steps: int, frozen: tuple[str, ...] = ()):
         self.env, self.policy, self.config = env, policy, config
-        self.value_module = ValueMLP()
+        self.value_module = ValueMLP() if config.value == "mlp" else make_graph_value(policy.config, policy.spec)
         self.steps_per_update = env.batch_size * config.rollout
         if env.batch_size * config.rollout % config.minibatches:
             raise ValueError(
@@ -168,8 +171,9 @@ class PPO:
         base = optax.chain(optax.clip_by_global_norm(c.max_grad_norm), optax.adam(schedule))
         return frozen_optimizer(base, params, self.frozen)
 
-    def value_fn(self, params, nodes, mask):
-        return self.value_module.apply(params, nodes, mask)
+    def value_fn(self, params, obs):
+        """[B] state values of (normalised) observations."""
+        return self.value_module.apply(params, obs.nodes, obs.mask, self.policy.graph(obs.morph_id))
 
     def init(self, key: jax.Array) -> TrainState:
         k_env, k_pi, k_v, k_run = jax.random.split(key, 4)
@@ -177,7 +181,7 @@ class PPO:
         obs = env_state.obs
         params = {
             "policy": self.policy.init(k_pi, obs),
-            "value": self.value_module.init(k_v, obs.nodes, obs.mask),
+            "value": self.value_module.init(k_v, obs.nodes, obs.mask, self.policy.graph(obs.morph_id)),
         }
         normalizer = Normalizer.create(self.env.feature_size)
         opt_state = self._optimizer(params).init(params)
@@ -194,7 +198,7 @@ class PPO:
             nobs = obs.replace(nodes=normalizer(obs.nodes, obs.mask, config.obs_clip))
             action, extras = self.policy.act(state.params["policy"], nobs, key)
             logp = gaussian_logp(action, extras["mean"], extras["log_std"], action_mask(self.policy, nobs))
-            value = self.value_fn(state.params["value"], nobs.nodes, nobs.mask)
+            value = self.value_fn(state.params["value"], nobs)
             nxt = self.env.step(env_state, action)
             final = normalizer(nxt.info["last_obs"], obs.mask, config.obs_clip)
             record = Rollout(
@@ -207,7 +211,7 @@ class PPO:
                 reward=nxt.reward,
                 done=nxt.done,
                 truncation=nxt.info["truncation"],
-                final_value=self.value_fn(state.params["value"], final, obs.mask),
+                final_value=self.value_fn(state.params["value"], obs.replace(nodes=final)),
                 final_return=nxt.info["final_return"],
             )
             return (nxt, normalizer), record
@@ -222,7 +226,7 @@ class PPO:
         key, k_roll, k_perm = jax.random.split(state.key, 3)
         env_state, normalizer, ro = self._rollout(state, k_roll)
         last_obs = normalizer(env_state.obs.nodes, env_state.obs.mask, c.obs_clip)
-        last_value = self.value_fn(state.params["value"], last_obs, env_state.obs.mask)
+        last_value = self.value_fn(state.params["value"], env_state.obs.replace(nodes=last_obs))
         adv, ret = compute_gae(ro.reward, ro.value, ro.done, ro.truncation, ro.final_value, last_value, c.gamma, c.lam)
         flat = {
             "obs": ro.obs,

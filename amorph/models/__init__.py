@@ -31,7 +31,17 @@ from amorph.models.transformer import Transformer
 KINDS = ("mlp", "nervenet", "snowflake", "transformer", "smp")
 GROUPS = ("encoder", "embedding", "messages", "updater", "decoder")
 
-__all__ = ["KINDS", "GraphSpec", "Policy", "PolicyConfig", "frozen_optimizer", "make_policy", "make_q"]
+__all__ = [
+    "KINDS",
+    "GraphSpec",
+    "GraphValue",
+    "Policy",
+    "PolicyConfig",
+    "frozen_optimizer",
+    "make_graph_value",
+    "make_policy",
+    "make_q",
+]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -189,6 +199,25 @@ class _QModule(nn.Module):
         if self.config.kind == "smp":
             return (q_nodes * mask).sum(-1), q_nodes  # SMP sums per-limb values
         return masked_mean(q_nodes, mask), q_nodes  # Amorpheus: mean over real nodes
+
+
+class GraphValue(nn.Module):
+    """A graph value head: the policy kind's per-node network with one output, masked mean."""
+
+    config: PolicyConfig
+    max_nodes: int
+    sweeps: int
+
+    @nn.compact
+    def __call__(self, nodes, mask, graph: Graph):
+        y, _ = _Body(self.config, self.max_nodes, self.sweeps, name="body")(nodes, mask, graph)
+        return masked_mean(y[..., 0], mask)
+
+
+def make_graph_value(config: PolicyConfig, spec: GraphSpec) -> GraphValue:
+    """Value [B] from the same kind of network as the policy (apply(params, nodes, mask, graph))."""
+    policy = make_policy(config, spec)
+    return GraphValue(config, spec.max_nodes, policy.module.sweeps)
 
 
 def make_q(config: PolicyConfig, spec: GraphSpec):
