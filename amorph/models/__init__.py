@@ -159,13 +159,14 @@ class Policy:
         return (mean + jnp.exp(log_std) * noise) * obs.mask, extras
 
 
+def _sweeps(spec: GraphSpec) -> int:
+    """SMP passes per direction: the deepest tree of the batch (N where there is no tree)."""
+    return _tree_depth(spec.parents) if spec.parents is not None else spec.max_nodes
+
+
 def make_policy(config: PolicyConfig, spec: GraphSpec) -> Policy:
-    children = None
-    if config.kind == "smp":
-        children = spec.children(config.max_children)
-    sweeps = _tree_depth(spec.parents) if spec.parents is not None else spec.max_nodes
-    module = _PolicyModule(config, spec.max_nodes, sweeps)
-    return Policy(config, spec, module, children)
+    children = spec.children(config.max_children) if config.kind == "smp" else None
+    return Policy(config, spec, _PolicyModule(config, spec.max_nodes, _sweeps(spec)), children)
 
 
 def frozen_optimizer(optimizer: optax.GradientTransformation, params, frozen: tuple[str, ...]):
@@ -216,12 +217,11 @@ class GraphValue(nn.Module):
 
 def make_graph_value(config: PolicyConfig, spec: GraphSpec) -> GraphValue:
     """Value [B] from the same kind of network as the policy (apply(params, nodes, mask, graph))."""
-    policy = make_policy(config, spec)
-    return GraphValue(config, spec.max_nodes, policy.module.sweeps)
+    return GraphValue(config, spec.max_nodes, _sweeps(spec))
 
 
 def make_q(config: PolicyConfig, spec: GraphSpec):
     """Twin per-node Q: returns (module, graph_fn); apply(params, nodes, mask, graph, action) ->
     (q [2, B], q_nodes [2, B, N])."""
-    policy = make_policy(config, spec)
-    return _QModule(config, spec.max_nodes, policy.module.sweeps), policy.graph
+    policy = make_policy(config, spec)  # for its graph gathering (and SMP's child checks)
+    return _QModule(config, spec.max_nodes, _sweeps(spec)), policy.graph
