@@ -1,0 +1,152 @@
+"""Evaluate trained checkpoints zero-shot on any morphologies and report a table.
+
+    python eval.py runs/seed0 runs/seed1 runs/seed2 --benchmark walker++ --split test
+    python eval.py runs/default-0 --morphologies cheetah_2_front,cheetah_3_back
+    python eval.py runs/default-0 --xml path/to/robot.xml
+
+Runs `--episodes` episodes per morphology in one jitted batch (the deterministic mean action unless
+`--stochastic`), prints mean return and its standard error per morphology, and writes eval.json and
+eval.csv. Several run folders (seeds) aggregate as in the thesis's Table 6.1: the mean over seeds of
+the per-seed means, with the standard error over seeds.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import pathlib
+import sys
+
+if "--help" not in sys.argv and "-h" not in sys.argv:
+    os.environ.setdefault("XLA_FLAGS", "--xla_cpu_use_fusion_emitters=false")  # MJX on CPU, see README
+
+import jax  # noqa: E402
+import jax.numpy as jnp  # noqa: E402
+import numpy as np  # noqa: E402
+
+import envs  # noqa: E402
+import morphologies  # noqa: E402
+import train  # noqa: E402
+from amorph import checkpoint  # noqa: E402
+from amorph.models import GraphSpec, make_policy  # noqa: E402
+
+
+def aggregate(per_run: list[np.ndarray]) -> tuple[float, float]:
+    """(mean, standard error) of episode returns: over episodes for one run, else over the runs'
+    means (the mean over seeds of per-seed means, its standard error over seeds)."""
+    if len(per_run) == 1:
+        r = np.asarray(per_run[0], np.float64)
+        return float(r.mean()), float(r.std(ddof=1) / np.sqrt(len(r))) if len(r) > 1 else 0.0
+    means = np.array([np.mean(np.asarray(r, np.float64)) for r in per_run])
+    return float(means.mean()), float(means.std(ddof=1) / np.sqrt(len(means)))
+
+
+def load_run(run_dir: pathlib.Path):
+    """(config, learner of its training set, params, normaliser) of a run folder."""
+    config = checkpoint.read_config(run_dir)
+    learner = train.build(config)
+    like = jax.eval_shape(learner.init, jax.random.PRNGKey(0))
+    state = checkpoint.restore(checkpoint.manager(run_dir), like)
+    return config, learner, state.params, state.normalizer
+
+
+def evaluate_run(run_dir, targets, episodes: int, stochastic: bool, episode_length: int | None, seed: int):
+    """{morphology: per-episode returns [episodes]} for one checkpoint."""
+    config, learner, params, normalizer = load_run(pathlib.Path(run_dir))
+    trained_nodes = learner.env.max_nodes
+    largest = max(envs.load(t).num_nodes for t in morphologies.resolve(targets))
+    if config.policy.kind == "mlp" and largest > trained_nodes:
+        raise ValueError(
+            f"{run_dir}: the MLP policy was trained for {trained_nodes} nodes; it cannot act on a robot with {largest}"
+        )
+    env = envs.make(
+        targets,
+        num_envs=episodes,
+        features=learner.env.scheme,
+        physics=config.physics,
+        episode_length=episode_length or config.episode_length,
+        max_nodes=trained_nodes if config.policy.kind == "mlp" else None,
+    )
+    policy = make_policy(config.policy, GraphSpec.from_env(env, config.policy.topology))
+
+    def rollout(key):
+        key, k_reset = jax.random.split(key)
+        state = env.reset(k_reset)
+
+        def step(carry, key):
+            state, ret, alive = carry
+            obs = state.obs.replace(nodes=normalizer(state.obs.nodes, state.obs.mask, config.ppo.obs_clip))
+            action, _ = policy.act(params["policy"], obs, key, deterministic=not stochastic)
+            state = env.step(state, action)
+            ret = ret + alive * state.reward
+            return (state, ret, alive * (1.0 - state.done)), None
+
+        init = (state, jnp.zeros(env.batch_size), jnp.ones(env.batch_size))
+        (_, ret, _), _ = jax.lax.scan(step, init, jax.random.split(key, env.episode_length))
+        return ret
+
+    returns = np.asarray(jax.jit(rollout)(jax.random.PRNGKey(seed)))
+    return {name: returns[env.morph_id == k] for k, name in enumerate(env.names)}
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("runs", nargs="+", help="run folders written by train.py (several: seeds)")
+    p.add_argument("--morphologies", default=None, help="comma-separated names")
+    p.add_argument("--benchmark", default=None, help=f"one of {', '.join(morphologies.BENCHMARKS)}")
+    p.add_argument("--split", default="test", choices=["train", "test"])
+    p.add_argument("--xml", nargs="*", default=[], help="XML files of robots to evaluate")
+    p.add_argument("--episodes", type=int, default=100)
+    p.add_argument("--episode-length", type=int, default=None, help="default: the run's own")
+    p.add_argument("--stochastic", action="store_true", help="sample actions instead of the mean")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", default=None, help="folder for eval.json and eval.csv (default RUN/eval)")
+    args = p.parse_args(argv)
+    targets = list(args.xml)
+    if args.morphologies:
+        targets += [n for n in args.morphologies.split(",") if n]
+    if args.benchmark:
+        targets += morphologies.resolve([args.benchmark], args.split)
+    if not targets:
+        p.error("name what to evaluate: --morphologies, --benchmark or --xml")
+    if args.episodes < 1:
+        p.error("--episodes must be >= 1")
+    try:
+        per_run = [
+            evaluate_run(r, targets, args.episodes, args.stochastic, args.episode_length, args.seed) for r in args.runs
+        ]
+    except (FileNotFoundError, KeyError, ValueError) as err:
+        print(f"error: {err.args[0] if err.args else err}", file=sys.stderr)
+        return 1
+    rows = []
+    print(
+        f"{'morphology':28s} {'mean return':>12s} {'s.e.':>9s}   ({len(args.runs)} run(s) x {args.episodes} episodes)"
+    )
+    for name in per_run[0]:
+        mean, se = aggregate([r[name] for r in per_run])
+        rows.append(
+            {
+                "morphology": name,
+                "mean_return": mean,
+                "standard_error": se,
+                "per_run_returns": [r[name].tolist() for r in per_run],
+            }
+        )
+        print(f"{name:28s} {mean:12.1f} {se:9.1f}")
+    out = pathlib.Path(args.out or pathlib.Path(args.runs[0]) / "eval")
+    out.mkdir(parents=True, exist_ok=True)
+    meta = {"runs": args.runs, "episodes": args.episodes, "stochastic": args.stochastic, "results": rows}
+    (out / "eval.json").write_text(json.dumps(meta, indent=2))
+    with (out / "eval.csv").open("w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(["morphology", "mean_return", "standard_error"])
+        for row in rows:
+            writer.writerow([row["morphology"], row["mean_return"], row["standard_error"]])
+    print(f"wrote {out / 'eval.json'} and {out / 'eval.csv'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

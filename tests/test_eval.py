@@ -1,0 +1,89 @@
+"""eval.py: zero-shot tables on training, unseen and user morphologies; aggregation; errors."""
+
+import dataclasses
+import json
+import shutil
+
+import numpy as np
+import pytest
+from test_envs import USER_XML
+
+import eval as evaluate
+import train
+from amorph.algos.ppo import PPOConfig
+from amorph.config import Config
+from amorph.models import PolicyConfig
+
+TINY = Config(
+    morphologies=("cheetah_2_back",),
+    total_steps=64,
+    checkpoint_every=1,
+    policy=PolicyConfig(kind="mlp"),
+    ppo=PPOConfig(num_envs=2, rollout=16, epochs=2, minibatches=2),
+)
+ARGS = ["--episodes", "3", "--episode-length", "20"]
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    root = tmp_path_factory.mktemp("eval_runs")
+    for seed in (0, 1):
+        train.run(dataclasses.replace(TINY, seed=seed), root / f"seed{seed}", resume=False)
+    (root / "robot.xml").write_text(USER_XML)
+    return root
+
+
+def test_aggregate_by_hand():
+    # One run: mean 2, s.e. std([1, 2, 3], ddof=1) / sqrt(3) = 1 / sqrt(3).
+    mean, se = evaluate.aggregate([np.array([1.0, 2.0, 3.0])])
+    assert mean == 2.0 and se == pytest.approx(1 / np.sqrt(3))
+    # Two runs: per-run means 2 and 5 -> mean 3.5, s.e. std([2, 5], ddof=1) / sqrt(2) = 1.5.
+    mean, se = evaluate.aggregate([np.array([1.0, 2.0, 3.0]), np.array([4.0, 6.0])])
+    assert mean == 3.5 and se == pytest.approx(1.5)
+
+
+def test_zero_shot_table_on_seen_unseen_and_user_robots(runs, capsys):
+    out = runs / "table"
+    code = evaluate.main(
+        [
+            str(runs / "seed0"),
+            str(runs / "seed1"),
+            "--morphologies",
+            "cheetah_2_back,cheetah_2_front",
+            "--xml",
+            str(runs / "robot.xml"),
+            "--out",
+            str(out),
+            *ARGS,
+        ]
+    )
+    assert code == 0
+    printed = capsys.readouterr().out
+    assert "cheetah_2_front" in printed and "robot" in printed
+    results = json.loads((out / "eval.json").read_text())["results"]
+    assert [r["morphology"] for r in results] == ["robot", "cheetah_2_back", "cheetah_2_front"]
+    for row in results:
+        per_run = [np.asarray(r) for r in row["per_run_returns"]]
+        assert len(per_run) == 2 and all(len(r) == 3 and np.isfinite(r).all() for r in per_run)
+        means = [r.mean() for r in per_run]
+        assert row["mean_return"] == pytest.approx(np.mean(means))
+        assert row["standard_error"] == pytest.approx(np.std(means, ddof=1) / np.sqrt(2))
+    assert (out / "eval.csv").read_text().count("\n") == 4
+
+
+def test_errors_exit_non_zero_and_name_the_problem(runs, tmp_path, capsys):
+    cases = [
+        ([str(tmp_path / "missing"), "--morphologies", "cheetah_2_back"], "no config.json"),
+        ([str(runs / "seed0"), "--morphologies", "cheetah_9_full"], "unknown morphology 'cheetah_9_full'"),
+        ([str(runs / "seed0"), "--morphologies", "cheetah_7_full"], "trained for 2 nodes"),
+    ]
+    broken = tmp_path / "broken.xml"
+    broken.write_text("<mujoco><worldbody>")
+    cases.append(([str(runs / "seed0"), "--xml", str(broken)], "MuJoCo cannot load"))
+    emptied = tmp_path / "no_checkpoint"
+    shutil.copytree(runs / "seed0", emptied)
+    shutil.rmtree(emptied / "checkpoints")
+    cases.append(([str(emptied), "--morphologies", "cheetah_2_back"], "no complete checkpoint"))
+    for argv, message in cases:
+        assert evaluate.main([*argv, *ARGS]) == 1
+        assert message in capsys.readouterr().err
