@@ -41,3 +41,18 @@ def jitted(env) -> tuple:
 @pytest.fixture(scope="session")
 def walker_env():
     return cached_env(["walker_7_main"], num_envs=2)
+
+
+def tiny_config():
+    """A PPO run small enough for a test: one cheetah, MLP policy, 2 updates of 32 steps."""
+    from amorph.algos.ppo import PPOConfig  # noqa: PLC0415
+    from amorph.config import Config  # noqa: PLC0415
+    from amorph.models import PolicyConfig  # noqa: PLC0415
+
+    return Config(
+        morphologies=("cheetah_2_back",),
+        total_steps=64,
+        checkpoint_every=1,
+        policy=PolicyConfig(kind="mlp"),
+        ppo=PPOConfig(num_envs=2, rollout=16, epochs=2, minibatches=2),
+    )

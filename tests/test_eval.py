@@ -6,21 +6,13 @@ import shutil
 
 import numpy as np
 import pytest
+from conftest import tiny_config
 from test_envs import USER_XML
 
 import eval as evaluate
 import train
-from amorph.algos.ppo import PPOConfig
-from amorph.config import Config
-from amorph.models import PolicyConfig
 
-TINY = Config(
-    morphologies=("cheetah_2_back",),
-    total_steps=64,
-    checkpoint_every=1,
-    policy=PolicyConfig(kind="mlp"),
-    ppo=PPOConfig(num_envs=2, rollout=16, epochs=2, minibatches=2),
-)
+TINY = tiny_config()
 ARGS = ["--episodes", "3", "--episode-length", "20"]
 
 

@@ -6,6 +6,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
+from conftest import tiny_config
 
 import train
 from amorph import checkpoint
@@ -85,13 +86,7 @@ def test_config_errors_name_the_field():
     assert Config.from_json(config.to_json()) == config
 
 
-TINY = Config(
-    morphologies=("cheetah_2_back",),
-    total_steps=64,
-    checkpoint_every=1,
-    policy=PolicyConfig(kind="mlp"),
-    ppo=PPOConfig(num_envs=2, rollout=16, epochs=2, minibatches=2),
-)
+TINY = tiny_config()
 
 
 def test_stop_and_resume_is_bit_identical(tmp_path):
