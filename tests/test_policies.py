@@ -233,3 +233,46 @@ def test_graph_value_head_is_padding_invariant(kind):
     v_b = value_b.apply(params, obs_b.nodes, obs_b.mask, graph_b)
     assert v_a.shape == (3,)
     np.testing.assert_allclose(v_a, v_b, atol=1e-5)
+
+
+def test_nervenet_one_propagation_step_against_numpy():
+    """A 3-node chain 0 - 1 - 2 plus one padded node, recomputed in numpy from the parameters."""
+    from amorph.models.nervenet import NerveNet
+
+    net = NerveNet(steps=1, hidden=4)
+    rng = np.random.default_rng(7)
+    x = rng.normal(size=(1, 4, 2)).astype(np.float32)
+    mask = np.array([[True, True, True, False]])
+    adj = np.zeros((1, 4, 4), bool)
+    for s, r in [(0, 1), (1, 0), (1, 2), (2, 1), (3, 1)]:  # the padded node 3 "sends" to 1: ignored
+        adj[0, r, s] = True
+    types = np.array([[0, 1, 2, 0]], np.int32)
+    params = net.init(jax.random.PRNGKey(0), jnp.asarray(x), jnp.asarray(mask), jnp.asarray(adj), jnp.asarray(types))
+    got = np.asarray(net.apply(params, jnp.asarray(x), jnp.asarray(mask), jnp.asarray(adj), jnp.asarray(types)))
+    p = jax.tree.map(np.asarray, params["params"])
+
+    def dense(layer, v):
+        return v @ layer["kernel"] + layer["bias"]
+
+    def sigmoid(v):
+        return 1 / (1 + np.exp(-v))
+
+    out = np.zeros((4, 1))
+    h = np.concatenate([np.tanh(dense(p["encoder"]["Dense_0"], x[0])), p["embedding"]["embedding"][types[0]]], -1)
+    h = h * mask[0, :, None]
+    msg = h
+    for name in ("Dense_0", "Dense_1", "Dense_2"):
+        msg = np.tanh(dense(p["messages"][name], msg))
+    senders = {0: [1], 1: [0, 2], 2: [1]}  # real incoming edges only
+    u = p["updater"]
+    for r in range(3):
+        agg = np.mean([msg[s] for s in senders[r]], axis=0)
+        t = types[0, r]
+        gi = agg @ u["input_kernel"][t] + u["bias"][t]
+        gh = h[r] @ u["hidden_kernel"][t]
+        reset, update = sigmoid(gi[:4] + gh[:4]), sigmoid(gi[4:8] + gh[4:8])
+        new = np.tanh(gi[8:] + reset * gh[8:])
+        h_r = (1 - update) * new + update * h[r]
+        hidden = np.tanh(dense(p["decoder"]["Dense_0"], h_r))
+        out[r] = dense(p["decoder"]["Dense_1"], hidden)
+    np.testing.assert_allclose(got[0], out, atol=1e-5)
