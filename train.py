@@ -66,7 +66,7 @@ def run(config: config_lib.Config, run_dir: pathlib.Path, resume: bool, max_upda
         logger.log(n, int(state.env_steps), jax.device_get(metrics))
         if n % config.checkpoint_every == 0 or n == learner.num_updates:
             checkpoint.save(mngr, n, state)
-    if int(state.update) % config.checkpoint_every and int(state.update) != mngr.latest_step():
+    if int(state.update) != mngr.latest_step():  # stopped between checkpoints by max_updates
         checkpoint.save(mngr, int(state.update), state)
     print(f"learning curve: {logger.plot()}; checkpoint: {mngr.directory / str(mngr.latest_step())}")
     return state

@@ -85,7 +85,7 @@ class _Robot:
             "healthy_z": morph.healthy_z,
             "root_body": morph.root_body,
             "torsos": np.asarray(torsos, np.int32),
-            "num_legs": mj_model.nu and _num_legs(mj_model),
+            "num_legs": _num_legs(mj_model),
         }
 
     def refresh(self, d: mjx.Data) -> mjx.Data:
@@ -240,27 +240,26 @@ class MultiMorphEnv(Env):
         action = jnp.clip(action.astype(jnp.float32), -1.0, 1.0)
         split = jax.vmap(jax.random.split)(state.info["rng"])
         next_rng, reset_keys = split[:, 0], split[:, 1]
-        datas, blocks, last, rewards, terminated = [], [], [], [], []
+        datas, blocks, last, rewards, terminated, ended = [], [], [], [], [], []
         metrics = {name: [] for name in self.term_names}
+        steps = state.info["steps"] + 1
         for k, robot in enumerate(self.robots):
             rows = slice(k * self.num_envs, (k + 1) * self.num_envs)
             ctrl = action[rows][:, robot.actuator_node]
             d, nodes, terms, term = jax.vmap(robot.step)(state.pipeline_state[k], ctrl)
-            steps = state.info["steps"][rows] + 1
-            done = term | (steps >= self.episode_length)
+            done = term | (steps[rows] >= self.episode_length)
             d_reset, nodes_reset = jax.vmap(robot.reset)(reset_keys[rows])
             datas.append(jax.tree.map(lambda a, b, done=done: _where_rows(done, a, b), d_reset, d))
             blocks.append(_where_rows(done, nodes_reset, nodes))
             last.append(nodes)
             rewards.append(sum(terms.values()))
             terminated.append(term)
+            ended.append(done)
             for name in self.term_names:
                 metrics[name].append(terms.get(name, jnp.zeros(self.num_envs)))
         reward = jnp.concatenate(rewards).astype(jnp.float32)
-        term = jnp.concatenate(terminated)
-        steps = state.info["steps"] + 1
-        truncated = (steps >= self.episode_length) & ~term
-        done = term | truncated
+        done = jnp.concatenate(ended)
+        truncated = done & ~jnp.concatenate(terminated)
         ret = state.info["return"] + reward
         info = {
             "rng": next_rng,

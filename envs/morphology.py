@@ -18,6 +18,7 @@ import numpy as np
 
 import morphologies
 from amorph import graph
+from envs.families import FAMILIES, node_type
 
 _J = mujoco.mjtJoint
 SUPPORTED_ROOT_JOINTS = (int(_J.mjJNT_FREE), int(_J.mjJNT_SLIDE), int(_J.mjJNT_HINGE))
@@ -168,8 +169,6 @@ def from_model(model: mujoco.MjModel, name: str, path: pathlib.Path) -> Morpholo
         if model.jnt_bodyid[joint] == root:
             raise MorphologyError(f"{path}: actuated joint {model.joint(joint).name!r} is on the root body")
     family = _custom_text(model, "amorph_family") or "generic"
-    from envs.families import FAMILIES, node_type  # noqa: PLC0415 (families imports this module)
-
     if family not in FAMILIES:
         raise MorphologyError(f"{path}: unknown amorph_family {family!r}; known: {', '.join(FAMILIES)}")
 

@@ -22,6 +22,7 @@ from flax import struct
 from amorph.models import Policy, frozen_optimizer, make_graph_value
 from amorph.models.common import MLP
 from amorph.normalizer import Normalizer
+from envs.batch import GraphObs
 
 
 @dataclasses.dataclass(frozen=True)
@@ -128,8 +129,6 @@ def clipped_surrogate(ratio: jax.Array, advantage: jax.Array, clip: float) -> ja
 
 def ppo_loss(params, policy: Policy, value_fn, batch: dict, config: PPOConfig):
     """Clipped surrogate + value loss - entropy bonus; returns (loss, metrics)."""
-    from envs.batch import GraphObs  # noqa: PLC0415
-
     obs = GraphObs(batch["obs"], batch["mask"], batch["morph_id"])
     mean, log_std, _ = policy.apply(params["policy"], obs)
     amask = action_mask(policy, obs)
