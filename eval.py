@@ -44,17 +44,19 @@ def aggregate(per_run: list[np.ndarray]) -> tuple[float, float]:
 
 
 def load_run(run_dir: pathlib.Path):
-    """(config, learner of its training set, params, normaliser) of a run folder."""
+    """(config, learner of its training set, its trained state: one device's replica) of a run folder."""
     config = checkpoint.read_config(run_dir)
-    learner = train.build(config)
-    like = jax.eval_shape(learner.init, jax.random.PRNGKey(0))
-    state = checkpoint.restore(checkpoint.manager(run_dir), like)
-    return config, learner, state.params, state.normalizer
+    if config.seeds > 1:
+        raise ValueError(f"{run_dir} holds {config.seeds} seeds; evaluate its seed_* folders")
+    runner = train.lifted(config)
+    state = checkpoint.restore(checkpoint.manager(run_dir), runner.abstract())
+    return config, runner.learner, runner.replica(state)
 
 
 def evaluate_run(run_dir, targets, episodes: int, stochastic: bool, episode_length: int | None, seed: int):
     """{morphology: per-episode returns [episodes]} for one checkpoint."""
-    config, learner, params, normalizer = load_run(pathlib.Path(run_dir))
+    config, learner, trained = load_run(pathlib.Path(run_dir))
+    policy_input, params = learner.policy_input(trained), trained.params["policy"]
     trained_nodes = learner.env.max_nodes
     largest = max(envs.load(t).num_nodes for t in morphologies.resolve(targets))
     if config.policy.kind == "mlp" and largest > trained_nodes:
@@ -77,8 +79,7 @@ def evaluate_run(run_dir, targets, episodes: int, stochastic: bool, episode_leng
 
         def step(carry, key):
             state, ret, alive = carry
-            obs = state.obs.replace(nodes=normalizer(state.obs.nodes, state.obs.mask, config.ppo.obs_clip))
-            action, _ = policy.act(params["policy"], obs, key, deterministic=not stochastic)
+            action, _ = policy.act(params, policy_input(state.obs), key, deterministic=not stochastic)
             state = env.step(state, action)
             ret = ret + alive * state.reward
             return (state, ret, alive * (1.0 - state.done)), None

@@ -3,10 +3,13 @@
     python train.py                                    # the default: a short CPU-sized PPO run
     python train.py --preset snowflake-centipede20     # a thesis experiment
     python train.py --policy.kind nervenet --morphologies walker++ --total_steps 1000000
+    python train.py --preset amorpheus-walker++ --seeds 3   # three seeds vmapped in one jit
     python train.py --resume runs/default-0            # continue a stopped run exactly
 
 Writes RUN_DIR/config.json, RUN_DIR/checkpoints (orbax), RUN_DIR/progress.csv,
-RUN_DIR/tensorboard and RUN_DIR/learning_curve.png.
+RUN_DIR/tensorboard and RUN_DIR/learning_curve.png. With --seeds S > 1, RUN_DIR/config.json
+describes the whole run and RUN_DIR/seed_<n>/ holds each seed as a run folder of its own (eval.py
+takes them as seeds). Data-parallel over all local devices unless --devices says otherwise.
 """
 
 from __future__ import annotations
@@ -18,72 +21,138 @@ import sys
 if "--help" not in sys.argv and "-h" not in sys.argv:
     os.environ.setdefault("XLA_FLAGS", "--xla_cpu_use_fusion_emitters=false")  # MJX on CPU, see README
 
+import dataclasses  # noqa: E402
+
 import jax  # noqa: E402
+import numpy as np  # noqa: E402
 
 import envs  # noqa: E402
 from amorph import checkpoint  # noqa: E402
 from amorph import config as config_lib
 from amorph.algos.ppo import PPO  # noqa: E402
-from amorph.logging import RunLogger  # noqa: E402
+from amorph.algos.td3 import TD3  # noqa: E402
+from amorph.logging import RunLogger, line  # noqa: E402
 from amorph.models import GraphSpec, make_policy  # noqa: E402
+from amorph.parallel import DEVICE_AXIS, Lifted  # noqa: E402
+
+LEARNERS = {"ppo": PPO, "td3": TD3}
 
 
-def build(config: config_lib.Config) -> PPO:
+def build(config: config_lib.Config, devices: int = 1):
+    """The learner of `config` for one device's share of a run over `devices` devices."""
     env = envs.make(
         list(config.morphologies),
-        num_envs=config.ppo.num_envs,
+        num_envs=config.num_envs,
         split=config.split,
         physics=config.physics,
         episode_length=config.episode_length,
     )
     policy = make_policy(config.policy, GraphSpec.from_env(env, config.policy.topology))
     frozen = config.policy.frozen if config.policy.kind == "snowflake" else ()
-    return PPO(env, policy, config.ppo, config.total_steps, frozen=frozen)
+    axis = DEVICE_AXIS if devices > 1 else None
+    learner = LEARNERS[config.algo]
+    return learner(env, policy, config.learner, config.total_steps, frozen=frozen, axis_name=axis, num_devices=devices)
+
+
+def seed_dirs(config: config_lib.Config, run_dir: pathlib.Path) -> list[pathlib.Path]:
+    if config.seeds == 1:
+        return [run_dir]
+    return [run_dir / f"seed_{config.seed + i}" for i in range(config.seeds)]
+
+
+def seed_config(config: config_lib.Config, i: int) -> config_lib.Config:
+    return dataclasses.replace(config, seed=config.seed + i, seeds=1)
+
+
+def lifted(config: config_lib.Config) -> Lifted:
+    """The learner of a run lifted over its seeds and devices (config.devices resolved)."""
+    seeds = [config.seed + i for i in range(config.seeds)]
+    return Lifted(build(config, config.devices), seeds, config.devices)
+
+
+def resolve_devices(config: config_lib.Config) -> config_lib.Config:
+    available = jax.local_device_count()
+    if config.devices > available:
+        raise ValueError(f"devices: the run uses {config.devices} devices; this machine has {available}")
+    return dataclasses.replace(config, devices=config.devices or available)
 
 
 def run(config: config_lib.Config, run_dir: pathlib.Path, resume: bool, max_updates: int | None = None):
-    """Train until the run's total_steps (or `max_updates` more updates); returns the TrainState."""
+    """Train until the run's total_steps (or `max_updates` more updates); returns the state
+    (with leading [devices, seeds] axes where there are several)."""
     jax.config.update("jax_compilation_cache_dir", str(pathlib.Path.home() / ".cache" / "amorph-jax"))
-    learner = build(config)
-    mngr = checkpoint.manager(run_dir)
-    state = learner.init(jax.random.PRNGKey(config.seed))
+    config = resolve_devices(config)
+    run_dir = pathlib.Path(run_dir)
+    runner = lifted(config)
+    learner = runner.learner
+    dirs = seed_dirs(config, run_dir)
+    managers = [checkpoint.manager(d) for d in dirs]
     if resume:
-        state = checkpoint.restore(mngr, state)
+        like = runner.abstract()
+        state = runner.stack_seeds([checkpoint.restore(m, runner.seed_slice(like, i)) for i, m in enumerate(managers)])
     else:
+        state = runner.init()
         checkpoint.write_config(run_dir, config)
-    logger = RunLogger(run_dir, learner.env.names, resume)
-    update = jax.jit(learner.update)
-    done_here = 0
+        if config.seeds > 1:
+            for i, d in enumerate(dirs):
+                checkpoint.write_config(d, seed_config(config, i))
+    multi = config.seeds > 1
+    loggers = [RunLogger(d, learner.env.names, resume, learner.LOSSES, learner.SHOWN, echo=not multi) for d in dirs]
+    update = runner.update()
     print(
-        f"{learner.env.batch_size} environments over {learner.env.names}; {learner.num_updates} updates of "
-        f"{learner.steps_per_update} steps; policy {config.policy.kind}; run folder {run_dir}",
+        f"{learner.env.batch_size} environments over {learner.env.names} on each of {config.devices} device(s), "
+        f"{config.seeds} seed(s); {config.algo} with a {config.policy.kind} policy; {learner.num_updates} updates of "
+        f"{learner.steps_per_update} steps; run folder {run_dir}",
         flush=True,
     )
-    while int(state.update) < learner.num_updates and (max_updates is None or done_here < max_updates):
+    done_here = 0
+
+    def save(n):
+        for i, m in enumerate(managers):
+            checkpoint.save(m, n, runner.seed_slice(state, i))
+
+    while _updates(state) < learner.num_updates and (max_updates is None or done_here < max_updates):
         state, metrics = update(state)
         done_here += 1
-        n = int(state.update)
-        logger.log(n, int(state.env_steps), jax.device_get(metrics))
+        n = _updates(state)
+        metrics = jax.device_get(metrics)
+        steps = _first(state.env_steps)
+        rows = [
+            logger.log(n, steps, runner.seed_slice(metrics, i, device_axis=False)) for i, logger in enumerate(loggers)
+        ]
+        if multi:
+            mean = {k: float(np.nanmean([r[k] for r in rows])) for k in rows[0]}
+            mean.update(update=n, env_steps=steps)
+            print(line(mean, learner.SHOWN, f"  (mean of {config.seeds} seeds)"), flush=True)
         if n % config.checkpoint_every == 0 or n == learner.num_updates:
-            checkpoint.save(mngr, n, state)
-    if int(state.update) != mngr.latest_step():  # stopped between checkpoints by max_updates
-        checkpoint.save(mngr, int(state.update), state)
-    print(f"learning curve: {logger.plot()}; checkpoint: {mngr.directory / str(mngr.latest_step())}")
+            save(n)
+    if _updates(state) != managers[0].latest_step():  # stopped between checkpoints by max_updates
+        save(_updates(state))
+    curves = [str(logger.plot()) for logger in loggers]
+    print(f"learning curve: {', '.join(curves)}; checkpoint: {managers[0].directory / str(managers[0].latest_step())}")
     return state
+
+
+def _first(x) -> int:
+    return int(np.asarray(jax.device_get(x)).reshape(-1)[0])
+
+
+def _updates(state) -> int:
+    return _first(state.update)
 
 
 def main(argv=None) -> None:
     args = config_lib.parser(__doc__.splitlines()[0]).parse_args(argv)
-    if args.resume:
-        run_dir = pathlib.Path(args.resume)
-        config = checkpoint.read_config(run_dir)
-    else:
-        try:
+    try:
+        if args.resume:
+            run_dir = pathlib.Path(args.resume)
+            config = checkpoint.read_config(run_dir)
+        else:
             config = config_lib.from_args(args)
-        except ValueError as err:
-            sys.exit(f"config error: {err}")
-        run_dir = pathlib.Path(args.run_dir or f"runs/{args.preset}-{config.seed}")
-    run(config, run_dir, resume=bool(args.resume), max_updates=args.max_updates)
+            run_dir = pathlib.Path(args.run_dir or f"runs/{args.preset}-{config.seed}")
+        run(config, run_dir, resume=bool(args.resume), max_updates=args.max_updates)
+    except (ValueError, FileNotFoundError) as err:
+        sys.exit(f"error: {err}")
 
 
 if __name__ == "__main__":

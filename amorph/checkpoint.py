@@ -52,7 +52,7 @@ def save(mngr: ocp.CheckpointManager, step: int, state) -> None:
 
 
 def restore(mngr: ocp.CheckpointManager, like):
-    """The newest checkpoint, shaped like `like` (a TrainState of the same config)."""
+    """The newest checkpoint, shaped like `like` (a state of the same config, or its shapes)."""
     step = mngr.latest_step()
     if step is None:
         raise FileNotFoundError(f"{mngr.directory}: no complete checkpoint to restore")
@@ -61,4 +61,4 @@ def restore(mngr: ocp.CheckpointManager, like):
         restored = mngr.restore(step, args=ocp.args.StandardRestore(abstract))
     except (ValueError, KeyError) as err:
         raise ValueError(f"{mngr.directory}: checkpoint {step} does not match this model ({err})") from None
-    return jax.tree.map(lambda saved, x: x if x.size == 0 else saved, restored, like)
+    return jax.tree.map(lambda saved, x: jnp.zeros(x.shape, x.dtype) if x.size == 0 else saved, restored, like)

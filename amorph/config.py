@@ -13,6 +13,7 @@ import types
 import typing
 
 from amorph.algos.ppo import PPOConfig
+from amorph.algos.td3 import TD3Config
 from amorph.models import PolicyConfig
 
 
@@ -20,24 +21,42 @@ from amorph.models import PolicyConfig
 class Config:
     morphologies: tuple[str, ...] = ("cheetah_2_back", "cheetah_3_front")  # names, benchmarks or XML paths
     split: str = "train"  # which split of a benchmark name to train on
-    algo: str = "ppo"  # learner (ppo)
-    total_steps: int = 65_536  # environment steps over all morphologies
-    seed: int = 0  # PRNG seed of the run
+    algo: str = "ppo"  # learner: ppo or td3
+    total_steps: int = 65_536  # environment steps over all morphologies (and devices)
+    seed: int = 0  # PRNG seed of the run (the first seed where seeds > 1)
+    seeds: int = 1  # seeds trained together, vmapped in one jit: seed, seed + 1, ...
+    devices: int = 0  # data-parallel over this many local devices (0: all of them)
     physics: str = "original"  # envs.PHYSICS preset
     episode_length: int = 1000  # control steps before truncation
     checkpoint_every: int = 10  # updates between checkpoints (and at the end)
     policy: PolicyConfig = PolicyConfig()
     ppo: PPOConfig = PPOConfig()
+    td3: TD3Config = TD3Config()
 
     def __post_init__(self):
         if self.total_steps < 1:
             raise ValueError(f"total_steps must be >= 1, got {self.total_steps}")
         if self.split not in ("train", "test"):
             raise ValueError(f"split must be train or test, got {self.split!r}")
-        if self.algo != "ppo":
-            raise ValueError(f"algo must be 'ppo' (TD3 is not available yet), got {self.algo!r}")
+        if self.algo not in ("ppo", "td3"):
+            raise ValueError(f"algo must be 'ppo' or 'td3', got {self.algo!r}")
         if self.checkpoint_every < 1:
             raise ValueError(f"checkpoint_every must be >= 1, got {self.checkpoint_every}")
+        if self.seeds < 1 or self.devices < 0:
+            raise ValueError(f"seeds must be >= 1 and devices >= 0, got seeds={self.seeds}, devices={self.devices}")
+        if self.algo == "td3" and self.policy.squash is False:
+            raise ValueError("policy.squash: TD3 needs a bounded (tanh) actor")
+        if self.algo == "td3" and self.policy.squash is None:  # resolved, so config.json says what ran
+            object.__setattr__(self, "policy", dataclasses.replace(self.policy, squash=True))
+
+    @property
+    def num_envs(self) -> int:
+        """Environments per morphology (per device) of the chosen learner."""
+        return self.ppo.num_envs if self.algo == "ppo" else self.td3.num_envs
+
+    @property
+    def learner(self):
+        return self.ppo if self.algo == "ppo" else self.td3
 
     def to_json(self) -> str:
         return json.dumps(dataclasses.asdict(self), indent=2)
@@ -63,6 +82,7 @@ def from_dict(cls, data: dict):
 
 
 _CENTIPEDE_PPO = PPOConfig(num_envs=64, rollout=32, minibatches=8)
+_SMP_TD3 = TD3Config(num_envs=16)
 PRESETS: dict[str, Config] = {
     "default": Config(),
     "snowflake-centipede20": Config(
@@ -79,6 +99,21 @@ PRESETS: dict[str, Config] = {
     ),
     "mlp-centipede20": Config(
         morphologies=("centipede_20",), total_steps=10_000_000, policy=PolicyConfig(kind="mlp"), ppo=_CENTIPEDE_PPO
+    ),
+    # Chapter 6 (SMP benchmarks): TD3 with the SPEC §5 settings; 16 environments per morphology.
+    "amorpheus-walker++": Config(
+        morphologies=("walker++",),
+        algo="td3",
+        total_steps=10_000_000,
+        policy=PolicyConfig(kind="transformer", topology="none"),
+        td3=_SMP_TD3,
+    ),
+    "smp-walker++": Config(
+        morphologies=("walker++",),
+        algo="td3",
+        total_steps=10_000_000,
+        policy=PolicyConfig(kind="smp"),
+        td3=_SMP_TD3,
     ),
 }
 

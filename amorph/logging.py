@@ -10,13 +10,27 @@ import numpy as np
 
 
 class RunLogger:
-    def __init__(self, run_dir: pathlib.Path, morphologies: list[str], resume: bool):
+    """One run folder's logs. `losses` names the learner's scalar metrics to record; `shown` the
+    two of them on the progress line; `echo` False keeps the terminal quiet (multi-seed runs
+    print one line for all seeds with `line`)."""
+
+    def __init__(
+        self,
+        run_dir: pathlib.Path,
+        morphologies: list[str],
+        resume: bool,
+        losses: tuple[str, ...],
+        shown: tuple[str, ...],
+        echo: bool = True,
+    ):
         self.dir = pathlib.Path(run_dir)
+        self.dir.mkdir(parents=True, exist_ok=True)
         self.names = morphologies
+        self.losses, self.shown, self.echo = tuple(losses), tuple(shown), echo
         self.csv_path = self.dir / "progress.csv"
         self.columns = ["update", "env_steps", "steps_per_s", "mean_return", "step_reward"]
         self.columns += [f"return/{n}" for n in morphologies]
-        self.columns += ["policy_loss", "value_loss", "entropy", "approx_kl", "clip_fraction"]
+        self.columns += list(self.losses)
         if not (resume and self.csv_path.exists()):
             with self.csv_path.open("w", newline="") as f:
                 csv.writer(f).writerow(self.columns)
@@ -42,7 +56,7 @@ class RunLogger:
         }
         for name, value, ok in zip(self.names, returns, seen, strict=True):
             row[f"return/{name}"] = float(value) if ok else float("nan")
-        for key in ("policy_loss", "value_loss", "entropy", "approx_kl", "clip_fraction"):
+        for key in self.losses:
             row[key] = float(metrics[key])
         with self.csv_path.open("a", newline="") as f:
             csv.writer(f).writerow([row[c] for c in self.columns])
@@ -50,12 +64,8 @@ class RunLogger:
             if key != "update" and np.isfinite(value):
                 self.tb.add_scalar(key, value, env_steps)
         self.tb.flush()
-        print(
-            f"update {update:5d}  steps {env_steps:>10,d}  {rate:9.0f} steps/s  return {row['mean_return']:9.1f}  "
-            f"reward/step {row['step_reward']:7.3f}  "
-            f"kl {row['approx_kl']:.4f}  clipped {row['clip_fraction']:.3f}",
-            flush=True,
-        )
+        if self.echo:
+            print(line(row, self.shown), flush=True)
         return row
 
     def plot(self) -> pathlib.Path:
@@ -80,3 +90,14 @@ class RunLogger:
         fig.savefig(out, dpi=100)
         plt.close(fig)
         return out
+
+
+def line(row: dict, shown: tuple[str, ...], note: str = "") -> str:
+    """The progress line: update, steps, steps/s, mean return, reward per step, two loss metrics."""
+    text = (
+        f"update {row['update']:5d}  steps {row['env_steps']:>10,d}  {row['steps_per_s']:9.0f} steps/s  "
+        f"return {row['mean_return']:9.1f}  reward/step {row['step_reward']:7.3f}"
+    )
+    for key in shown:
+        text += f"  {key} {row[key]:.4g}"
+    return text + note

@@ -6,6 +6,8 @@ import jax
 import jax.numpy as jnp
 from flax import struct
 
+from amorph.algos.common import psum
+
 
 @struct.dataclass
 class Normalizer:
@@ -17,13 +19,14 @@ class Normalizer:
     def create(cls, features: int) -> Normalizer:
         return cls(jnp.zeros(features), jnp.ones(features), jnp.zeros(()))
 
-    def update(self, nodes: jax.Array, mask: jax.Array) -> Normalizer:
-        """Fold in nodes [..., N, F] where mask [..., N] (Chan et al.'s parallel update)."""
+    def update(self, nodes: jax.Array, mask: jax.Array, axis_name: str | None = None) -> Normalizer:
+        """Fold in nodes [..., N, F] where mask [..., N] (Chan et al.'s parallel update); with
+        `axis_name`, the batch is the union of every device's nodes."""
         x = nodes.reshape(-1, nodes.shape[-1])
         w = mask.reshape(-1, 1).astype(x.dtype)
-        n = w.sum()
-        batch_mean = (x * w).sum(0) / jnp.maximum(n, 1.0)
-        batch_var = (jnp.square(x - batch_mean) * w).sum(0) / jnp.maximum(n, 1.0)
+        n = psum(w.sum(), axis_name)
+        batch_mean = psum((x * w).sum(0), axis_name) / jnp.maximum(n, 1.0)
+        batch_var = psum((jnp.square(x - batch_mean) * w).sum(0), axis_name) / jnp.maximum(n, 1.0)
         total = self.count + n
         delta = batch_mean - self.mean
         mean = self.mean + delta * n / jnp.maximum(total, 1.0)

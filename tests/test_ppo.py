@@ -134,11 +134,11 @@ def test_graph_value_critic_trains(tmp_path):
 
 
 def test_default_ppo_run_improves_reward(tmp_path):
-    """The README's default run, cut to 14 updates (28,672 steps): the mean reward per control step
-    of the last three updates beats the first three by at least 0.1 (the full default run goes
-    from -0.13 to about +0.5 per step, mostly forward velocity)."""
-    config = dataclasses.replace(Config(), total_steps=14 * 2048, checkpoint_every=100)
-    train.run(config, tmp_path / "learn", resume=False)
+    """The first 14 of the README's default run's 32 updates (28,672 steps): the mean reward per
+    control step of updates 12-14 beats updates 1-3 by at least 0.1 (measured: -0.14 -> +0.04; the
+    whole run reaches about +0.5 per step, mostly forward velocity)."""
+    config = dataclasses.replace(Config(), checkpoint_every=100)
+    train.run(config, tmp_path / "learn", resume=False, max_updates=14)
     rows = np.genfromtxt(tmp_path / "learn" / "progress.csv", delimiter=",", names=True, deletechars="")
     assert len(rows) == 14
     first, last = rows["step_reward"][:3].mean(), rows["step_reward"][-3:].mean()

@@ -14,11 +14,11 @@ from typing import Any
 
 import jax
 import jax.numpy as jnp
-import numpy as np
 import optax
 from flax import linen as nn
 from flax import struct
 
+from amorph.algos.common import action_mask, episode_metrics, pmean
 from amorph.models import Policy, frozen_optimizer, make_graph_value
 from amorph.models.common import MLP
 from amorph.normalizer import Normalizer
@@ -90,12 +90,6 @@ class Rollout:
     final_return: jax.Array  # [T, B] return of an episode that ended here
 
 
-def action_mask(policy: Policy, obs) -> jax.Array:
-    """Real, actuated nodes: the root's output is discarded by the environment."""
-    types = jnp.asarray(policy.spec.node_types)[obs.morph_id]
-    return obs.mask & (types != 0)
-
-
 def gaussian_logp(action, mean, log_std, mask) -> jax.Array:
     """[B] log-density of per-node Gaussians summed over masked nodes."""
     z = (action - mean) / jnp.exp(log_std)
@@ -131,7 +125,7 @@ def ppo_loss(params, policy: Policy, value_fn, batch: dict, config: PPOConfig):
     """Clipped surrogate + value loss - entropy bonus; returns (loss, metrics)."""
     obs = GraphObs(batch["obs"], batch["mask"], batch["morph_id"])
     mean, log_std, _ = policy.apply(params["policy"], obs)
-    amask = action_mask(policy, obs)
+    amask = action_mask(policy.spec, obs)
     logp = gaussian_logp(batch["action"], mean, log_std, amask)
     log_ratio = logp - batch["logp"]
     ratio = jnp.exp(log_ratio)
@@ -151,18 +145,34 @@ def ppo_loss(params, policy: Policy, value_fn, batch: dict, config: PPOConfig):
 
 
 class PPO:
-    """Binds an environment batch, a policy and a config into init / update functions."""
+    """Binds an environment batch, a policy and a config into init / update functions.
 
-    def __init__(self, env, policy: Policy, config: PPOConfig, total_steps: int, frozen: tuple[str, ...] = ()):
+    With `axis_name` (data parallelism, see amorph.algos.common) `env` is one device's share and
+    gradients, normaliser statistics and metrics are averaged over `num_devices` devices.
+    """
+
+    LOSSES = ("policy_loss", "value_loss", "entropy", "approx_kl", "clip_fraction")  # logged per update
+    SHOWN = ("approx_kl", "clip_fraction")  # on the progress line
+
+    def __init__(
+        self,
+        env,
+        policy: Policy,
+        config: PPOConfig,
+        total_steps: int,
+        frozen: tuple[str, ...] = (),
+        axis_name: str | None = None,
+        num_devices: int = 1,
+    ):
         self.env, self.policy, self.config = env, policy, config
         self.value_module = ValueMLP() if config.value == "mlp" else make_graph_value(policy.config, policy.spec)
-        self.steps_per_update = env.batch_size * config.rollout
-        if env.batch_size * config.rollout % config.minibatches:
-            raise ValueError(
-                f"ppo.minibatches={config.minibatches} must divide the rollout size {self.steps_per_update}"
-            )
+        self.local_steps = env.batch_size * config.rollout
+        if self.local_steps % config.minibatches:
+            raise ValueError(f"ppo.minibatches={config.minibatches} must divide the rollout size {self.local_steps}")
+        self.steps_per_update = self.local_steps * num_devices
         self.num_updates = max(1, total_steps // self.steps_per_update)
         self.frozen = frozen
+        self.axis_name = axis_name
 
     def _optimizer(self, params):
         c = self.config
@@ -174,8 +184,19 @@ class PPO:
         """[B] state values of (normalised) observations."""
         return self.value_module.apply(params, obs.nodes, obs.mask, self.policy.graph(obs.morph_id))
 
-    def init(self, key: jax.Array) -> TrainState:
-        k_env, k_pi, k_v, k_run = jax.random.split(key, 4)
+    def normalize(self, normalizer: Normalizer, obs: GraphObs) -> GraphObs:
+        """What the policy sees: node features through the running normaliser."""
+        return obs.replace(nodes=normalizer(obs.nodes, obs.mask, self.config.obs_clip))
+
+    def policy_input(self, state: TrainState):
+        """obs -> what the trained policy acts on (eval.py, rendering)."""
+        return lambda obs: self.normalize(state.normalizer, obs)
+
+    def init(self, key: jax.Array, device: int | jax.Array = 0) -> TrainState:
+        """Parameters from `key` (the same on every device); environments and sampling from `key`
+        folded with the device index."""
+        k_pi, k_v = jax.random.split(key)
+        k_env, k_run = jax.random.split(jax.random.fold_in(key, device))
         env_state = self.env.reset(k_env)
         obs = env_state.obs
         params = {
@@ -193,10 +214,10 @@ class PPO:
         def one_step(carry, key):
             env_state, normalizer = carry
             obs = env_state.obs
-            normalizer = normalizer.update(obs.nodes, obs.mask)
-            nobs = obs.replace(nodes=normalizer(obs.nodes, obs.mask, config.obs_clip))
+            normalizer = normalizer.update(obs.nodes, obs.mask, self.axis_name)
+            nobs = self.normalize(normalizer, obs)
             action, extras = self.policy.act(state.params["policy"], nobs, key)
-            logp = gaussian_logp(action, extras["mean"], extras["log_std"], action_mask(self.policy, nobs))
+            logp = gaussian_logp(action, extras["mean"], extras["log_std"], action_mask(self.policy.spec, nobs))
             value = self.value_fn(state.params["value"], nobs)
             nxt = self.env.step(env_state, action)
             final = normalizer(nxt.info["last_obs"], obs.mask, config.obs_clip)
@@ -237,26 +258,29 @@ class PPO:
             "return": ret,
         }
         flat = jax.tree.map(lambda x: x.reshape((-1,) + x.shape[2:]), flat)
-        flat["advantage"] = (flat["advantage"] - flat["advantage"].mean()) / (flat["advantage"].std() + 1e-8)
+        adv_mean = pmean(flat["advantage"].mean(), self.axis_name)
+        adv_var = pmean(jnp.square(flat["advantage"] - adv_mean).mean(), self.axis_name)
+        flat["advantage"] = (flat["advantage"] - adv_mean) / (jnp.sqrt(adv_var) + 1e-8)
         optimizer = self._optimizer(state.params)
         grad_fn = jax.value_and_grad(ppo_loss, has_aux=True)
 
         def minibatch_step(carry, batch):
             params, opt_state = carry
             (_, metrics), grads = grad_fn(params, self.policy, self.value_fn, batch, c)
+            grads = pmean(grads, self.axis_name)
             updates, opt_state = optimizer.update(grads, opt_state, params)
             return (optax.apply_updates(params, updates), opt_state), metrics
 
         def epoch(carry, key):
-            perm = jax.random.permutation(key, self.steps_per_update)
+            perm = jax.random.permutation(key, self.local_steps)
             batches = jax.tree.map(lambda x: x[perm].reshape((c.minibatches, -1) + x.shape[1:]), flat)
             return jax.lax.scan(minibatch_step, carry, batches)
 
         (params, opt_state), metrics = jax.lax.scan(
             epoch, (state.params, state.opt_state), jax.random.split(k_perm, c.epochs)
         )
-        metrics = jax.tree.map(jnp.mean, metrics)
-        metrics.update(self._episode_metrics(ro))
+        metrics = pmean(jax.tree.map(jnp.mean, metrics), self.axis_name)
+        metrics.update(episode_metrics(self.env, ro.done, ro.final_return, ro.reward, self.axis_name))
         new_state = TrainState(
             params,
             opt_state,
@@ -267,11 +291,3 @@ class PPO:
             state.env_steps + self.steps_per_update,
         )
         return new_state, metrics
-
-    def _episode_metrics(self, ro: Rollout) -> dict:
-        k = len(self.env.morphologies)
-        onehot = jax.nn.one_hot(jnp.asarray(np.asarray(self.env.morph_id)), k)  # [B, K]
-        ended = jnp.einsum("tb,bk->k", ro.done, onehot)
-        total = jnp.einsum("tb,bk->k", ro.done * ro.final_return, onehot)
-        step_reward = jnp.einsum("tb,bk->k", ro.reward, onehot) / (ro.reward.shape[0] * onehot.sum(0))
-        return {"episodes": ended, "episode_return": total / jnp.maximum(ended, 1.0), "step_reward": step_reward}

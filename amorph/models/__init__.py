@@ -54,6 +54,7 @@ class PolicyConfig:
     max_children: int = 3  # SMP: children concatenated per node
     d_model: int = 128  # transformer width
     init_log_std: float = 0.0  # state-independent log-std at initialisation
+    squash: bool | None = None  # tanh on the mean action; None: as the kind's original (transformer, smp)
 
     def __post_init__(self):
         if self.kind not in KINDS:
@@ -63,6 +64,10 @@ class PolicyConfig:
             raise ValueError(f"policy.frozen has unknown groups {sorted(unknown)}; known: {', '.join(GROUPS)}")
         if self.steps < 1 or self.hidden < 2 or self.max_children < 1:
             raise ValueError("policy.steps, policy.hidden and policy.max_children must be positive")
+
+    @property
+    def squashed(self) -> bool:
+        return self.kind in ("transformer", "smp") if self.squash is None else self.squash
 
 
 class Graph(NamedTuple):
@@ -119,7 +124,7 @@ class _PolicyModule(nn.Module):
     def __call__(self, nodes, mask, graph: Graph):
         y, attention = _Body(self.config, self.max_nodes, self.sweeps, name="body")(nodes, mask, graph)
         mean = y[..., 0]
-        if self.config.kind in ("transformer", "smp"):
+        if self.config.squashed:
             mean = jnp.tanh(mean)
         log_std_table = self.param("log_std", nn.initializers.constant(self.config.init_log_std), (NUM_NODE_TYPES,))
         log_std = log_std_table[graph.types]

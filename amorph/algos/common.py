@@ -1,0 +1,39 @@
+"""What both learners share: per-morphology episode metrics and cross-device reductions.
+
+Data parallelism: train.py runs a learner's `update` under `jax.shard_map` over the local
+devices, each device with its own environments (the same morphologies, `num_envs` each) and a
+replica of the parameters. A learner built with `axis_name` averages its gradients, normaliser
+statistics and metrics over that axis, so the replicas stay identical. With one device
+`axis_name` is None and every reduction is the identity.
+"""
+
+from __future__ import annotations
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+
+def pmean(tree, axis_name: str | None):
+    return tree if axis_name is None else jax.lax.pmean(tree, axis_name)
+
+
+def psum(tree, axis_name: str | None):
+    return tree if axis_name is None else jax.lax.psum(tree, axis_name)
+
+
+def episode_metrics(env, done, final_return, reward, axis_name: str | None = None) -> dict:
+    """Per-morphology [K] count of finished episodes, their mean return and the mean reward per
+    control step, from [T, B] arrays of a rollout (summed over devices)."""
+    k = len(env.morphologies)
+    onehot = jax.nn.one_hot(jnp.asarray(np.asarray(env.morph_id)), k)  # [B, K]
+    ended = psum(jnp.einsum("tb,bk->k", done, onehot), axis_name)
+    total = psum(jnp.einsum("tb,bk->k", done * final_return, onehot), axis_name)
+    step_reward = pmean(jnp.einsum("tb,bk->k", reward, onehot) / (reward.shape[0] * onehot.sum(0)), axis_name)
+    return {"episodes": ended, "episode_return": total / jnp.maximum(ended, 1.0), "step_reward": step_reward}
+
+
+def action_mask(spec, obs) -> jax.Array:
+    """Real, actuated nodes: the root's output is discarded by the environment."""
+    types = jnp.asarray(spec.node_types)[obs.morph_id]
+    return obs.mask & (types != 0)

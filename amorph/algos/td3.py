@@ -1,0 +1,308 @@
+"""TD3 over the whole multi-morphology batch, with the replay buffer on the device.
+
+    update(state):
+      collect   lax.scan over `steps_per_update` control steps: uniform random actions during
+                warm-up, else the deterministic actor + Gaussian exploration noise
+      store     the transitions go into one ring buffer [T, B, ...]; column b of every row is
+                environment b, so morphology k owns columns k*E .. (k+1)*E - 1
+      train     lax.scan over rounds of `policy_delay` critic steps followed by one actor step
+                and a Polyak update of both targets; each step samples `batch_size` transitions
+                of every morphology (one loss over all of them: unitary scalarisation)
+
+The critics are twin per-node Q functions (amorph.models.make_q). For Amorpheus (and the other
+kinds) every real node predicts the return and its TD error against the shared scalar reward is
+a separate term of the loss; the actor maximises the mean per-node Q1. For SMP the critic's value
+is the sum of its per-limb values (SPEC §4). Targets use target policy smoothing and the minimum
+of the twins (per node where the values are per node); they bootstrap through truncation and not
+through termination.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+import optax
+from flax import struct
+
+from amorph.algos.common import action_mask, episode_metrics, pmean
+from amorph.models import Policy, frozen_optimizer, make_q
+from amorph.models.common import masked_mean
+from envs.batch import GraphObs
+
+
+@dataclasses.dataclass(frozen=True)
+class TD3Config:
+    num_envs: int = 1  # environments per morphology
+    batch_size: int = 100  # transitions sampled per morphology per gradient step
+    gamma: float = 0.99  # discount
+    tau: float = 0.046  # Polyak rate of the target networks
+    policy_noise: float = 0.2  # target policy smoothing: std of the noise on the target action ...
+    noise_clip: float = 0.5  # ... clipped to +-noise_clip
+    exploration_noise: float = 0.126  # std of the Gaussian noise on the acting policy
+    policy_delay: int = 2  # critic steps per actor and target update
+    warmup: int = 10_000  # uniformly random control steps per morphology before learning
+    replay_size: int = 1_000_000  # transitions kept per morphology
+    lr: float = 1e-4  # Adam learning rate, actor and critic
+    max_grad_norm: float = 0.1  # global-norm gradient clip, actor and critic (Amorpheus's)
+    updates_per_step: float = 1.0  # gradient steps per environment step (over all morphologies)
+    steps_per_update: int = 50  # control steps collected per jitted update
+
+    def __post_init__(self):
+        for name in ("num_envs", "batch_size", "policy_delay", "replay_size", "steps_per_update"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"td3.{name} must be >= 1, got {getattr(self, name)}")
+        if not 0 < self.gamma <= 1:
+            raise ValueError(f"td3.gamma must be in (0, 1], got {self.gamma}")
+        if not 0 < self.tau <= 1:
+            raise ValueError(f"td3.tau must be in (0, 1], got {self.tau}")
+        for name in ("policy_noise", "noise_clip", "exploration_noise", "warmup"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"td3.{name} must be >= 0, got {getattr(self, name)}")
+        if self.lr <= 0 or self.max_grad_norm <= 0 or self.updates_per_step <= 0:
+            raise ValueError("td3.lr, td3.max_grad_norm and td3.updates_per_step must be > 0")
+
+
+@struct.dataclass
+class Replay:
+    obs: jax.Array  # [T, B, N, F]
+    next_obs: jax.Array  # [T, B, N, F] the observation after the step (before any auto-reset)
+    action: jax.Array  # [T, B, N]
+    reward: jax.Array  # [T, B]
+    terminal: jax.Array  # [T, B] 1 where the episode terminated (not where it was truncated)
+    pos: jax.Array  # [] next row to write
+    size: jax.Array  # [] rows filled
+
+    def add(self, rows: dict) -> Replay:
+        """Write [t, B, ...] rows at pos; the capacity is a multiple of t, so a block never wraps."""
+        fields = {k: jax.lax.dynamic_update_slice_in_dim(getattr(self, k), x, self.pos, 0) for k, x in rows.items()}
+        t, capacity = rows["reward"].shape[0], self.reward.shape[0]
+        return self.replace(**fields, pos=(self.pos + t) % capacity, size=jnp.minimum(self.size + t, capacity))
+
+
+@struct.dataclass
+class TD3State:
+    params: Any  # {"policy": ..., "q": ...}
+    target: Any  # target copies of params
+    opt_state: Any  # {"policy": ..., "q": ...}
+    replay: Replay
+    env_state: Any
+    key: jax.Array
+    update: jax.Array  # [] int32 updates done
+    env_steps: jax.Array  # [] int32 environment steps done (all devices)
+    grad_steps: jax.Array  # [] int32 critic steps done
+
+
+def td3_targets(reward, terminal, q_next, gamma):
+    """[B, M] targets r + gamma (1 - terminal) min(Q1', Q2') from the twins' q_next [2, B, M]
+    (M values per transition: one per node, or one)."""
+    return reward[:, None] + gamma * (1.0 - terminal)[:, None] * jnp.min(q_next, axis=0)
+
+
+def critic_loss(q, targets, mask):
+    """Sum over the twins of the mean squared TD error over real values: q [2, B, M], mask [B, M]."""
+    return jax.vmap(lambda qi: masked_mean(jnp.square(qi - targets), mask).mean())(q).sum()
+
+
+class TD3:
+    """Binds an environment batch, a policy and a config into init / update functions (see module
+    docstring; data parallelism as in amorph.algos.common)."""
+
+    LOSSES = ("critic_loss", "actor_loss", "q")  # logged per update
+    SHOWN = ("critic_loss", "q")  # on the progress line
+
+    def __init__(
+        self,
+        env,
+        policy: Policy,
+        config: TD3Config,
+        total_steps: int,
+        frozen: tuple[str, ...] = (),
+        axis_name: str | None = None,
+        num_devices: int = 1,
+    ):
+        if not policy.config.squashed:
+            raise ValueError("TD3 needs a bounded actor: set policy.squash true")
+        self.env, self.policy, self.config = env, policy, config
+        self.q_module, _ = make_q(policy.config, policy.spec)
+        self.per_node = policy.config.kind != "smp"
+        self.frozen, self.axis_name = frozen, axis_name
+        self.num_morphs = len(env.morphologies)
+        self.local_steps = env.batch_size * config.steps_per_update
+        self.steps_per_update = self.local_steps * num_devices
+        self.num_updates = max(1, total_steps // self.steps_per_update)
+        rounds = round(config.updates_per_step * self.steps_per_update / config.policy_delay)
+        self.rounds = max(1, rounds)  # each round: policy_delay critic steps, one actor step
+        rows = -(-config.replay_size // env.num_envs)
+        self.capacity = -(-rows // config.steps_per_update) * config.steps_per_update
+        self.warmup_updates = -(-config.warmup // (env.num_envs * num_devices * config.steps_per_update))
+        self.mask = jnp.asarray(env.node_mask)
+        b, n, f = env.batch_size, env.max_nodes, env.feature_size
+        self.replay_bytes = self.capacity * b * (2 * n * f + n + 2) * 4  # float32, per device
+
+    # ------------------------------------------------------------------------------ helpers
+    def policy_input(self, state: TD3State):
+        """obs -> what the trained policy acts on: TD3 acts on raw features, as SMP and Amorpheus."""
+        return lambda obs: obs
+
+    def actor(self, params, obs: GraphObs) -> jax.Array:
+        mean, _, _ = self.policy.apply(params, obs)
+        return mean * action_mask(self.policy.spec, obs)
+
+    def q(self, params, obs: GraphObs, action) -> tuple[jax.Array, jax.Array]:
+        """Both twins' values [2, B, M] and which are real [B, M]: per node (M = N), or the
+        critic's one value per transition (M = 1, SMP)."""
+        q, q_nodes = self.q_module.apply(params, obs.nodes, obs.mask, self.policy.graph(obs.morph_id), action)
+        if self.per_node:
+            return q_nodes, obs.mask
+        return q[..., None], jnp.ones(q.shape[1:] + (1,), bool)
+
+    def _optimizers(self, params):
+        c = self.config
+        base = optax.chain(optax.clip_by_global_norm(c.max_grad_norm), optax.adam(c.lr))
+        return {"policy": frozen_optimizer(base, params["policy"], self.frozen), "q": base}
+
+    def init(self, key: jax.Array, device: int | jax.Array = 0) -> TD3State:
+        k_pi, k_q = jax.random.split(key)
+        k_env, k_run = jax.random.split(jax.random.fold_in(key, device))
+        env_state = self.env.reset(k_env)
+        obs = env_state.obs
+        params = {
+            "policy": self.policy.init(k_pi, obs),
+            "q": self.q_module.init(k_q, obs.nodes, obs.mask, self.policy.graph(obs.morph_id), obs.mask * 0.0),
+        }
+        opts = self._optimizers(params)
+        opt_state = {name: opts[name].init(params[name]) for name in opts}
+        b, n, f = obs.nodes.shape
+        t = self.capacity
+        replay = Replay(
+            obs=jnp.zeros((t, b, n, f)),
+            next_obs=jnp.zeros((t, b, n, f)),
+            action=jnp.zeros((t, b, n)),
+            reward=jnp.zeros((t, b)),
+            terminal=jnp.zeros((t, b)),
+            pos=jnp.zeros((), jnp.int32),
+            size=jnp.zeros((), jnp.int32),
+        )
+        zero = jnp.zeros((), jnp.int32)
+        return TD3State(params, params, opt_state, replay, env_state, k_run, zero, zero, zero)
+
+    # ------------------------------------------------------------------------------- update
+    def _collect(self, state: TD3State, key):
+        c = self.config
+        random_phase = state.update < self.warmup_updates
+
+        def one_step(env_state, key):
+            k_noise, k_rand = jax.random.split(key)
+            obs = env_state.obs
+            amask = action_mask(self.policy.spec, obs)
+            acting = self.actor(state.params["policy"], obs)
+            acting = jnp.clip(acting + c.exploration_noise * jax.random.normal(k_noise, acting.shape), -1.0, 1.0)
+            uniform = jax.random.uniform(k_rand, acting.shape, minval=-1.0, maxval=1.0)
+            action = jnp.where(random_phase, uniform, acting) * amask
+            nxt = self.env.step(env_state, action)
+            row = {
+                "obs": obs.nodes,
+                "next_obs": nxt.info["last_obs"],
+                "action": action,
+                "reward": nxt.reward,
+                "terminal": nxt.done * (1.0 - nxt.info["truncation"]),
+            }
+            return nxt, (row, nxt.done, nxt.info["final_return"])
+
+        return jax.lax.scan(one_step, state.env_state, jax.random.split(key, c.steps_per_update))
+
+    def _sample(self, replay: Replay, key) -> dict:
+        """batch_size transitions of every morphology: [K * batch_size, ...]."""
+        e, bs = self.env.num_envs, self.config.batch_size
+        k_t, k_e = jax.random.split(key)
+        t = jax.random.randint(k_t, (self.num_morphs, bs), 0, replay.size)
+        col = jnp.arange(self.num_morphs)[:, None] * e + jax.random.randint(k_e, (self.num_morphs, bs), 0, e)
+        t, col = t.reshape(-1), col.reshape(-1)
+        morph_id = col // e
+        batch = {name: getattr(replay, name)[t, col] for name in ("obs", "next_obs", "action", "reward", "terminal")}
+        batch["morph_id"] = morph_id
+        batch["mask"] = self.mask[morph_id]
+        return batch
+
+    def _critic_step(self, replay: Replay, opts: dict, carry, key):
+        params, target, opt_state = carry
+        c = self.config
+        k_sample, k_noise = jax.random.split(key)
+        b = self._sample(replay, k_sample)
+        obs = GraphObs(b["obs"], b["mask"], b["morph_id"])
+        next_obs = GraphObs(b["next_obs"], b["mask"], b["morph_id"])
+        amask = action_mask(self.policy.spec, next_obs)
+        noise = jnp.clip(c.policy_noise * jax.random.normal(k_noise, b["action"].shape), -c.noise_clip, c.noise_clip)
+        next_action = jnp.clip(self.actor(target["policy"], next_obs) + noise, -1.0, 1.0) * amask
+        q_next, _ = self.q(target["q"], next_obs, next_action)
+        y = jax.lax.stop_gradient(td3_targets(b["reward"], b["terminal"], q_next, c.gamma))
+
+        def loss_fn(q_params):
+            q, real = self.q(q_params, obs, b["action"])
+            return critic_loss(q, y, real), (q, real)
+
+        (loss, (q, real)), grads = jax.value_and_grad(loss_fn, has_aux=True)(params["q"])
+        grads = pmean(grads, self.axis_name)
+        updates, q_opt = opts["q"].update(grads, opt_state["q"], params["q"])
+        params = {**params, "q": optax.apply_updates(params["q"], updates)}
+        metrics = {"critic_loss": loss, "q": masked_mean(q[0], real).mean()}
+        return (params, target, {**opt_state, "q": q_opt}), (metrics, obs)
+
+    def _round(self, replay: Replay, opts: dict, carry, key):
+        """policy_delay critic steps, then one actor step on the last batch and a target update."""
+        keys = jax.random.split(key, self.config.policy_delay)
+        carry, (metrics, obs) = jax.lax.scan(functools.partial(self._critic_step, replay, opts), carry, keys)
+        params, target, opt_state = carry
+        obs = jax.tree.map(lambda x: x[-1], obs)
+
+        def actor_loss(pi_params):
+            q, real = self.q(params["q"], obs, self.actor(pi_params, obs))
+            return -masked_mean(q[0], real).mean()
+
+        loss, grads = jax.value_and_grad(actor_loss)(params["policy"])
+        grads = pmean(grads, self.axis_name)
+        updates, pi_opt = opts["policy"].update(grads, opt_state["policy"], params["policy"])
+        params = {**params, "policy": optax.apply_updates(params["policy"], updates)}
+        tau = self.config.tau
+        target = jax.tree.map(lambda t, p: (1 - tau) * t + tau * p, target, params)
+        metrics = jax.tree.map(jnp.mean, metrics)
+        metrics["actor_loss"] = loss
+        return (params, target, {**opt_state, "policy": pi_opt}), metrics
+
+    def update(self, state: TD3State) -> tuple[TD3State, dict]:
+        """One collect-store-train cycle; no gradient steps during warm-up."""
+        key, k_collect, k_train = jax.random.split(state.key, 3)
+        env_state, (rows, done, final_return) = self._collect(state, k_collect)
+        replay = state.replay.add(rows)
+        one_round = functools.partial(self._round, replay, self._optimizers(state.params))
+
+        def train(carry):
+            carry, metrics = jax.lax.scan(one_round, carry, jax.random.split(k_train, self.rounds))
+            return carry, jax.tree.map(jnp.mean, metrics)
+
+        def skip(carry):
+            zero = jnp.zeros(())
+            return carry, {"critic_loss": zero, "q": zero, "actor_loss": zero}
+
+        learning = state.update + 1 >= self.warmup_updates
+        carry = (state.params, state.target, state.opt_state)
+        (params, target, opt_state), metrics = jax.lax.cond(learning, train, skip, carry)
+        metrics = pmean(metrics, self.axis_name)
+        metrics.update(episode_metrics(self.env, done, final_return, rows["reward"], self.axis_name))
+        grad_steps = state.grad_steps + jnp.where(learning, self.rounds * self.config.policy_delay, 0)
+        new_state = TD3State(
+            params,
+            target,
+            opt_state,
+            replay,
+            env_state,
+            key,
+            state.update + 1,
+            state.env_steps + self.steps_per_update,
+            grad_steps.astype(jnp.int32),
+        )
+        return new_state, metrics

@@ -1,0 +1,102 @@
+"""Seeds and devices: one learner's pure `init` / `update` lifted over both, in one jit.
+
+A run's state carries leading axes [D, S, ...]: D devices (present only when D > 1; sharded with
+`jax.shard_map`, gradients averaged over the axis `DEVICE_AXIS` inside the learner) and S seeds
+(present only when S > 1; `jax.vmap`, each seed its own parameters and environments). With one
+device and one seed the state is exactly the learner's own.
+"""
+
+from __future__ import annotations
+
+import jax
+import jax.numpy as jnp
+from jax.sharding import NamedSharding
+from jax.sharding import PartitionSpec as P
+
+DEVICE_AXIS = "devices"
+
+
+def device_mesh(devices: int) -> jax.sharding.Mesh:
+    """A one-axis mesh over the first `devices` local devices (axis type Auto: shard_map places
+    the inputs itself)."""
+    return jax.make_mesh((devices,), (DEVICE_AXIS,), axis_types=(jax.sharding.AxisType.Auto,))
+
+
+class Lifted:
+    """`init()` and `update(state)` of `learner` over `seeds` (PRNG seeds) and `devices`."""
+
+    def __init__(self, learner, seeds: list[int], devices: int):
+        if devices > 1 and learner.axis_name != DEVICE_AXIS:
+            raise ValueError("a data-parallel learner must be built with axis_name=DEVICE_AXIS")
+        self.learner, self.seeds, self.devices = learner, list(seeds), devices
+
+    @property
+    def mesh(self):
+        if self.devices > jax.local_device_count():
+            raise ValueError(f"devices={self.devices}, but this machine has {jax.local_device_count()} device(s)")
+        return device_mesh(self.devices)
+
+    def _over_seeds(self, fn):
+        return jax.vmap(fn) if len(self.seeds) > 1 else fn
+
+    def _init_device(self, device):
+        keys = jnp.stack([jax.random.PRNGKey(s) for s in self.seeds])
+        if len(self.seeds) > 1:
+            return jax.vmap(lambda k: self.learner.init(k, device))(keys)
+        return self.learner.init(keys[0], device)
+
+    def init(self):
+        """The initial state, every leaf its own buffer: `update` donates its input, and a buffer
+        held twice (an environment's first observation is also its last_obs) cannot be donated."""
+        if self.devices == 1:
+            state = self._init_device(0)
+        else:
+            state = jax.vmap(self._init_device)(jnp.arange(self.devices))
+        state = jax.tree.map(lambda x: jnp.array(x, copy=True), state)
+        if self.devices > 1:
+            state = jax.device_put(state, NamedSharding(self.mesh, P(DEVICE_AXIS)))
+        return state
+
+    def abstract(self):
+        """Shapes and dtypes of `init()` (for restoring a checkpoint) without computing it."""
+        if self.devices == 1:
+            return jax.eval_shape(self._init_device, 0)
+        return jax.eval_shape(jax.vmap(self._init_device), jnp.arange(self.devices))
+
+    def update(self):
+        """The jitted update of the whole state; metrics come back with the device axis removed."""
+        step = self._over_seeds(self.learner.update)
+        if self.devices == 1:
+            return jax.jit(step, donate_argnums=0)
+
+        def local(state):
+            new_state, metrics = step(jax.tree.map(lambda x: x[0], state))
+            return jax.tree.map(lambda x: x[None], new_state), metrics
+
+        sharded = jax.shard_map(
+            local, mesh=self.mesh, in_specs=P(DEVICE_AXIS), out_specs=(P(DEVICE_AXIS), P()), check_vma=False
+        )
+        return jax.jit(sharded, donate_argnums=0)
+
+    # ------------------------------------------------------------------ per-seed views
+    def seed_slice(self, tree, i: int, device_axis: bool = True):
+        """Seed i's part of a state (keeping its device axis) or, device_axis False, of metrics."""
+        if len(self.seeds) == 1:
+            return tree
+        if self.devices == 1 or not device_axis:
+            return jax.tree.map(lambda x: x[i], tree)
+        return jax.tree.map(lambda x: x[:, i], tree)
+
+    def stack_seeds(self, parts: list):
+        """The inverse of seed_slice over all seeds."""
+        if len(parts) == 1:
+            return parts[0]
+        axis = 0 if self.devices == 1 else 1
+        stacked = jax.tree.map(lambda *xs: jnp.stack(xs, axis), *parts)
+        if self.devices > 1:
+            stacked = jax.device_put(stacked, NamedSharding(self.mesh, P(DEVICE_AXIS)))
+        return stacked
+
+    def replica(self, tree):
+        """One device's copy of a replicated part of the state (parameters, normaliser)."""
+        return tree if self.devices == 1 else jax.tree.map(lambda x: x[0], tree)

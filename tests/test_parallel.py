@@ -1,0 +1,115 @@
+"""Data parallelism over two (forced) CPU devices and seeds vmapped in one jit.
+
+The device test runs in a child process: the device count of a JAX process is fixed when JAX
+starts, and the rest of the suite runs on one device.
+"""
+
+import os
+import pathlib
+import subprocess
+import sys
+import tempfile
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+import envs
+from amorph.algos.ppo import PPO, PPOConfig
+from amorph.models import GraphSpec, PolicyConfig, make_policy
+from amorph.normalizer import Normalizer
+from amorph.parallel import DEVICE_AXIS, Lifted, device_mesh
+from envs.probes import ProbeEnv
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+
+
+def _bandit_ppo(devices: int, num_envs: int = 32):
+    env = ProbeEnv("bandit", envs.load("cheetah_2_back"), num_envs=num_envs)
+    policy = make_policy(PolicyConfig(kind="nervenet", hidden=16, steps=1), GraphSpec.from_env(env))
+    config = PPOConfig(num_envs=num_envs, rollout=8, epochs=4, minibatches=4, lr=3e-3)
+    axis = DEVICE_AXIS if devices > 1 else None
+    return PPO(env, policy, config, 60 * 256 * devices, axis_name=axis, num_devices=devices)
+
+
+def test_seeds_are_vmapped_and_independent():
+    runner = Lifted(_bandit_ppo(1), seeds=[0, 1, 2], devices=1)
+    state, update = runner.init(), runner.update()
+    for _ in range(2):
+        state, metrics = update(state)
+    assert metrics["approx_kl"].shape == (3,)
+    leaves = [np.asarray(x) for x in jax.tree.leaves(state.params)]
+    assert all(x.shape[0] == 3 for x in leaves)
+    assert not np.allclose(leaves[0][0], leaves[0][1])  # different seeds, different parameters
+    # Seed 1 of the vmapped run equals a run of seed 1 alone.
+    alone = Lifted(_bandit_ppo(1), seeds=[1], devices=1)
+    single, step = alone.init(), alone.update()
+    for _ in range(2):
+        single, _ = step(single)
+    for a, b in zip(jax.tree.leaves(runner.seed_slice(state, 1)), jax.tree.leaves(single), strict=True):
+        np.testing.assert_allclose(a, b, rtol=2e-4, atol=2e-5)
+
+
+def _child(out: pathlib.Path) -> None:
+    """Runs with two host devices: PPO data-parallel on a probe, then train.py on a cheetah."""
+    from conftest import tiny_config  # noqa: PLC0415
+
+    import train  # noqa: PLC0415
+
+    assert jax.local_device_count() == 2
+    # The normaliser over two devices equals the statistics of both devices' nodes together.
+    rng = np.random.default_rng(0)
+    nodes = rng.normal(1.0, 2.0, size=(2, 5, 3, 4)).astype(np.float32)
+    mask = rng.random((2, 5, 3)) > 0.3
+    mesh = device_mesh(2)
+
+    def fold(n, m):
+        return Normalizer.create(4).update(n[0], m[0], DEVICE_AXIS).mean[None]
+
+    spec = jax.sharding.PartitionSpec(DEVICE_AXIS)
+    sharded = jax.jit(jax.shard_map(fold, mesh=mesh, in_specs=(spec, spec), out_specs=spec))
+    mean = sharded(jnp.asarray(nodes), jnp.asarray(mask))
+    np.testing.assert_allclose(mean[0], nodes[mask].mean(0), rtol=1e-5)
+    np.testing.assert_allclose(mean[1], mean[0])
+    # PPO over two devices x two seeds learns the bandit, and the replicas stay identical.
+    runner = Lifted(_bandit_ppo(2, num_envs=16), seeds=[0, 1], devices=2)
+    state, update = runner.init(), runner.update()
+    for _ in range(60):
+        state, metrics = update(state)
+    for x in jax.tree.leaves(state.params):
+        np.testing.assert_array_equal(x[0], x[1])
+    assert np.all(metrics["step_reward"] > 0.9), metrics["step_reward"]
+    assert int(state.env_steps[0, 0]) == 60 * 2 * 16 * 8
+    # train.py over both devices (the default), its checkpoint, and eval.py on it.
+    state = train.run(tiny_config(), out / "run", resume=False)
+    assert train.checkpoint.read_config(out / "run").devices == 2
+    for x in jax.tree.leaves(state.params):
+        np.testing.assert_array_equal(x[0], x[1])
+    import eval as evaluate  # noqa: PLC0415
+
+    returns = evaluate.evaluate_run(out / "run", ["cheetah_2_back"], 2, False, 10, 0)
+    assert np.isfinite(returns["cheetah_2_back"]).all()
+    (out / "ok").write_text("ok")
+
+
+def test_data_parallel_on_two_devices(tmp_path):
+    env = dict(os.environ)
+    env["XLA_FLAGS"] = "--xla_cpu_use_fusion_emitters=false --xla_force_host_platform_device_count=2"
+    env["JAX_PLATFORMS"] = "cpu"
+    env["PYTHONPATH"] = os.pathsep.join([str(ROOT), str(ROOT / "tests"), env.get("PYTHONPATH", "")])
+    proc = subprocess.run(
+        [sys.executable, __file__, str(tmp_path)],
+        check=False,
+        env=env,
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=1500,
+    )
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    assert (tmp_path / "ok").exists()
+
+
+if __name__ == "__main__":
+    jax.config.update("jax_compilation_cache_dir", str(pathlib.Path(tempfile.gettempdir()) / "amorph-test-jax-cache"))
+    _child(pathlib.Path(sys.argv[1]))
