@@ -3,11 +3,14 @@
     python eval.py runs/seed0 runs/seed1 runs/seed2 --benchmark walker++ --split test
     python eval.py runs/default-0 --morphologies cheetah_2_front,cheetah_3_back
     python eval.py runs/default-0 --xml path/to/robot.xml
+    python eval.py runs/amorpheus --morphologies walker_7_main --video walker.mp4 --attention attention.png
 
 Runs `--episodes` episodes per morphology in one jitted batch (the deterministic mean action unless
 `--stochastic`), prints mean return and its standard error per morphology, and writes eval.json and
 eval.csv. Several run folders (seeds) aggregate as in the thesis's Table 6.1: the mean over seeds of
-the per-seed means, with the standard error over seeds.
+the per-seed means, with the standard error over seeds. --video renders the first run's first
+episode of every morphology offscreen (MUJOCO_GL, default egl: see amorph/render.py); --attention
+plots a transformer policy's attention within the first morphology's rollout.
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ import sys
 
 if "--help" not in sys.argv and "-h" not in sys.argv:
     os.environ.setdefault("XLA_FLAGS", "--xla_cpu_use_fusion_emitters=false")  # MJX on CPU, see README
+    os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering for --video, read when mujoco loads
 
 import jax  # noqa: E402
 import jax.numpy as jnp  # noqa: E402
@@ -29,7 +33,7 @@ import numpy as np  # noqa: E402
 import envs  # noqa: E402
 import morphologies  # noqa: E402
 import train  # noqa: E402
-from amorph import checkpoint  # noqa: E402
+from amorph import checkpoint, render  # noqa: E402
 from amorph.models import GraphSpec, make_policy  # noqa: E402
 
 
@@ -53,8 +57,9 @@ def load_run(run_dir: pathlib.Path):
     return config, runner.learner, runner.replica(state)
 
 
-def evaluate_run(run_dir, targets, episodes: int, stochastic: bool, episode_length: int | None, seed: int):
-    """{morphology: per-episode returns [episodes]} for one checkpoint."""
+def policy_for(run_dir, targets, episodes: int, episode_length: int | None):
+    """(config, env over `targets` with `episodes` environments each, policy, params, policy_input)
+    of a checkpoint; a clear error where its policy cannot act on a target."""
     config, learner, trained = load_run(pathlib.Path(run_dir))
     policy_input, params = learner.policy_input(trained), trained.params["policy"]
     trained_nodes = learner.env.max_nodes
@@ -72,6 +77,12 @@ def evaluate_run(run_dir, targets, episodes: int, stochastic: bool, episode_leng
         max_nodes=trained_nodes if config.policy.kind == "mlp" else None,
     )
     policy = make_policy(config.policy, GraphSpec.from_env(env, config.policy.topology))
+    return config, env, policy, params, policy_input
+
+
+def evaluate_run(run_dir, targets, episodes: int, stochastic: bool, episode_length: int | None, seed: int):
+    """{morphology: per-episode returns [episodes]} for one checkpoint."""
+    _, env, policy, params, policy_input = policy_for(run_dir, targets, episodes, episode_length)
 
     def rollout(key):
         key, k_reset = jax.random.split(key)
@@ -104,6 +115,9 @@ def main(argv=None) -> int:
     p.add_argument("--stochastic", action="store_true", help="sample actions instead of the mean")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", default=None, help="folder for eval.json and eval.csv (default RUN/eval)")
+    p.add_argument("--video", default=None, metavar="FILE", help="render a rollout of each morphology (.mp4, .gif)")
+    p.add_argument("--attention", default=None, metavar="FILE", help="attention maps of a transformer policy (.png)")
+    p.add_argument("--video-steps", type=int, default=300, help="control steps rendered per morphology")
     args = p.parse_args(argv)
     targets = list(args.xml)
     if args.morphologies:
@@ -146,7 +160,24 @@ def main(argv=None) -> int:
         for row in rows:
             writer.writerow([row["morphology"], row["mean_return"], row["standard_error"]])
     print(f"wrote {out / 'eval.json'} and {out / 'eval.csv'}")
+    if args.video or args.attention:
+        try:
+            pictures(args, targets)
+        except (ValueError, RuntimeError, ImportError) as err:
+            print(f"error: {err}", file=sys.stderr)
+            return 1
     return 0
+
+
+def pictures(args, targets) -> None:
+    """The first run's rollout of every target as a video, and/or its attention maps."""
+    config, env, policy, params, policy_input = policy_for(args.runs[0], targets, 1, args.episode_length)
+    steps = min(args.video_steps, args.episode_length or config.episode_length)
+    rec = render.record(env, policy, params, policy_input, jax.random.PRNGKey(args.seed), steps, not args.stochastic)
+    if args.attention:
+        print(f"wrote {render.plot_attention(env, rec, args.attention)}")
+    if args.video:
+        print(f"wrote {render.write_video(env, rec, args.video)}")
 
 
 if __name__ == "__main__":

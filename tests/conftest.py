@@ -7,6 +7,7 @@ import tempfile
 # MJX on deep kinematic trees is tens of times slower on the CPU without this flag.
 os.environ.setdefault("XLA_FLAGS", "--xla_cpu_use_fusion_emitters=false")
 os.environ.setdefault("JAX_PLATFORMS", "cpu")
+os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering (eval.py --video)
 
 import jax  # noqa: E402
 import pytest  # noqa: E402

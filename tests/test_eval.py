@@ -2,6 +2,7 @@
 
 import dataclasses
 import json
+import os
 import shutil
 
 import numpy as np
@@ -11,6 +12,7 @@ from test_envs import USER_XML
 
 import eval as evaluate
 import train
+from amorph.models import PolicyConfig
 
 TINY = tiny_config()
 ARGS = ["--episodes", "3", "--episode-length", "20"]
@@ -79,3 +81,33 @@ def test_errors_exit_non_zero_and_name_the_problem(runs, tmp_path, capsys):
     for argv, message in cases:
         assert evaluate.main([*argv, *ARGS]) == 1
         assert message in capsys.readouterr().err
+
+
+def _gl_or_skip():
+    import mujoco  # noqa: PLC0415
+
+    try:
+        with mujoco.Renderer(mujoco.MjModel.from_xml_string("<mujoco><worldbody/></mujoco>"), 8, 8):
+            pass
+    except Exception as err:  # noqa: BLE001 (any GL failure means: no offscreen backend here)
+        pytest.skip(f"no offscreen GL backend (MUJOCO_GL={os.environ.get('MUJOCO_GL')}): {err}")
+
+
+def test_video_and_attention_maps(runs, tmp_path):
+    _gl_or_skip()
+    config = dataclasses.replace(TINY, policy=PolicyConfig(kind="transformer", topology="none", d_model=16))
+    train.run(config, tmp_path / "transformer", resume=False, max_updates=1)
+    video, attention = tmp_path / "pics" / "walk.mp4", tmp_path / "pics" / "attention.png"
+    argv = [str(tmp_path / "transformer"), "--morphologies", "cheetah_2_back,cheetah_3_front", "--out", str(tmp_path)]
+    argv += ["--video", str(video), "--attention", str(attention), "--video-steps", "12", *ARGS]
+    assert evaluate.main(argv) == 0
+    import imageio.v2 as imageio  # noqa: PLC0415
+
+    with imageio.get_reader(video) as reader:
+        count, first = reader.count_frames(), reader.get_data(0)
+    assert count >= 2 and first.shape == (288, 384, 3)
+    assert first.std() > 5  # a scene, not a blank frame
+    assert attention.stat().st_size > 10_000
+    # An MLP policy has no attention to plot: a clear error and a non-zero exit.
+    argv = [str(runs / "seed0"), "--morphologies", "cheetah_2_back", "--attention", str(tmp_path / "a.png"), *ARGS]
+    assert evaluate.main(argv) == 1
