@@ -56,9 +56,12 @@ class Physics:
         return m
 
 
+# "fast" caps the solver (C MuJoCo converges within it on almost every step of these models).
+# It keeps Euler's implicit damping: disabling it moves the cheetah (the one Euler family, with
+# damped joints) by a median 0.045 rad per control step, and on the RK4 families it does nothing.
 PHYSICS = {
     "original": Physics(),
-    "fast": Physics(iterations=4, ls_iterations=8, disable_eulerdamp=True),
+    "fast": Physics(iterations=4, ls_iterations=8),
 }
 
 
