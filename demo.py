@@ -9,13 +9,13 @@ mean per-step reward of each morphology, and writes both to a CSV file.
 
 from __future__ import annotations
 
+import amorph.xla_flags  # noqa: F401  (first: a CPU flag MJX needs must be set before JAX starts)
+
+# isort: split
 import argparse
 import csv
-import os
 import pathlib
 import time
-
-os.environ.setdefault("XLA_FLAGS", "--xla_cpu_use_fusion_emitters=false")  # MJX on CPU, see README
 
 import jax  # noqa: E402
 import numpy as np  # noqa: E402

@@ -15,6 +15,9 @@ plots a transformer policy's attention within the first morphology's rollout.
 
 from __future__ import annotations
 
+import amorph.xla_flags  # noqa: F401  (first: a CPU flag MJX needs must be set before JAX starts)
+
+# isort: split
 import argparse
 import csv
 import json
@@ -22,9 +25,7 @@ import os
 import pathlib
 import sys
 
-if "--help" not in sys.argv and "-h" not in sys.argv:
-    os.environ.setdefault("XLA_FLAGS", "--xla_cpu_use_fusion_emitters=false")  # MJX on CPU, see README
-    os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering for --video, read when mujoco loads
+os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering for --video, read when mujoco loads
 
 import jax  # noqa: E402
 import jax.numpy as jnp  # noqa: E402

@@ -14,14 +14,12 @@ takes them as seeds). Data-parallel over all local devices unless --devices says
 
 from __future__ import annotations
 
-import os
+import amorph.xla_flags  # noqa: F401  (first: a CPU flag MJX needs must be set before JAX starts)
+
+# isort: split
+import dataclasses  # noqa: E402
 import pathlib
 import sys
-
-if "--help" not in sys.argv and "-h" not in sys.argv:
-    os.environ.setdefault("XLA_FLAGS", "--xla_cpu_use_fusion_emitters=false")  # MJX on CPU, see README
-
-import dataclasses  # noqa: E402
 
 import jax  # noqa: E402
 import numpy as np  # noqa: E402

@@ -10,7 +10,7 @@ mkdir -p "$out"
 start=$(date +%s.%N)
 PYTHONUNBUFFERED=1 timeout "$limit" python train.py --run-dir "/tmp/$name" "$@" 2>&1 | grep -v "import warp\|mujoco_warp" | tee "$out/$name.log"
 end=$(date +%s.%N)
-echo "wall_s $(echo "$end - $start" | bc) device $(nvidia-smi --query-gpu=name --format=csv,noheader | head -1)" | tee -a "$out/$name.log"
+echo "wall_s $(python3 -c "print(round($end - $start, 1))") device $(nvidia-smi --query-gpu=name --format=csv,noheader | head -1)" | tee -a "$out/$name.log"
 cp "/tmp/$name/progress.csv" "$out/$name.csv" 2>/dev/null
 cp "/tmp/$name/learning_curve.png" "$out/$name.png" 2>/dev/null
 exit 0
