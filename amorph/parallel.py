@@ -83,9 +83,8 @@ class Lifted:
         """Seed i's part of a state (keeping its device axis) or, device_axis False, of metrics."""
         if len(self.seeds) == 1:
             return tree
-        if self.devices == 1 or not device_axis:
-            return jax.tree.map(lambda x: x[i], tree)
-        return jax.tree.map(lambda x: x[:, i], tree)
+        axis = 0 if self.devices == 1 or not device_axis else 1
+        return jax.tree.map(lambda x: _take(x, i, axis), tree)
 
     def stack_seeds(self, parts: list):
         """The inverse of seed_slice over all seeds."""
@@ -100,3 +99,10 @@ class Lifted:
     def replica(self, tree):
         """One device's copy of a replicated part of the state (parameters, normaliser)."""
         return tree if self.devices == 1 else jax.tree.map(lambda x: x[0], tree)
+
+
+def _take(x, i: int, axis: int):
+    """x[i] along `axis`, for arrays and for the ShapeDtypeStructs of `Lifted.abstract`."""
+    if isinstance(x, jax.ShapeDtypeStruct):
+        return jax.ShapeDtypeStruct(x.shape[:axis] + x.shape[axis + 1 :], x.dtype)
+    return jnp.take(x, i, axis=axis)
