@@ -20,6 +20,7 @@ import amorph.xla_flags  # noqa: F401  (first: a CPU flag MJX needs must be set 
 import dataclasses  # noqa: E402
 import pathlib
 import sys
+import warnings
 
 import jax  # noqa: E402
 import numpy as np  # noqa: E402
@@ -119,7 +120,9 @@ def run(config: config_lib.Config, run_dir: pathlib.Path, resume: bool, max_upda
             logger.log(n, steps, runner.seed_slice(metrics, i, device_axis=False)) for i, logger in enumerate(loggers)
         ]
         if multi:
-            mean = {k: float(np.nanmean([r[k] for r in rows])) for k in rows[0]}
+            with warnings.catch_warnings():  # a column no seed has yet (no finished episode) stays nan
+                warnings.simplefilter("ignore", RuntimeWarning)
+                mean = {k: float(np.nanmean([r[k] for r in rows])) for k in rows[0]}
             mean.update(update=n, env_steps=steps)
             print(line(mean, learner.SHOWN, f"  (mean of {config.seeds} seeds)"), flush=True)
         if n % config.checkpoint_every == 0 or n == learner.num_updates:

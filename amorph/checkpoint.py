@@ -59,6 +59,8 @@ def restore(mngr: ocp.CheckpointManager, like):
     abstract = jax.tree.map(ocp.utils.to_shape_dtype_struct, _fill_empty(like))
     try:
         restored = mngr.restore(step, args=ocp.args.StandardRestore(abstract))
-    except (ValueError, KeyError) as err:
-        raise ValueError(f"{mngr.directory}: checkpoint {step} does not match this model ({err})") from None
+    except Exception as err:  # noqa: BLE001 (orbax and tensorstore raise plain Exceptions on bad data)
+        reason = str(err).strip().splitlines()[0][:300] if str(err).strip() else type(err).__name__
+        where = f"{mngr.directory}: checkpoint {step}"
+        raise ValueError(f"{where} does not match this model or is corrupt ({reason})") from None
     return jax.tree.map(lambda saved, x: jnp.zeros(x.shape, x.dtype) if x.size == 0 else saved, restored, like)

@@ -78,6 +78,10 @@ def test_errors_exit_non_zero_and_name_the_problem(runs, tmp_path, capsys):
     shutil.copytree(runs / "seed0", emptied)
     shutil.rmtree(emptied / "checkpoints")
     cases.append(([str(emptied), "--morphologies", "cheetah_2_back"], "no complete checkpoint"))
+    corrupt = tmp_path / "corrupt"
+    shutil.copytree(runs / "seed0", corrupt)
+    (corrupt / "config.json").write_text('{"policy": {"kind": "mlp"')  # cut off mid-write by hand
+    cases.append(([str(corrupt), "--morphologies", "cheetah_2_back"], "corrupt or incompatible config"))
     for argv, message in cases:
         assert evaluate.main([*argv, *ARGS]) == 1
         assert message in capsys.readouterr().err
