@@ -28,13 +28,12 @@ import sys
 os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering for --video, read when mujoco loads
 
 import jax  # noqa: E402
-import jax.numpy as jnp  # noqa: E402
 import numpy as np  # noqa: E402
 
 import envs  # noqa: E402
 import morphologies  # noqa: E402
 import train  # noqa: E402
-from amorph import checkpoint, render  # noqa: E402
+from amorph import checkpoint, render, rollout  # noqa: E402
 from amorph.models import GraphSpec, make_policy  # noqa: E402
 
 
@@ -85,22 +84,10 @@ def evaluate_run(run_dir, targets, episodes: int, stochastic: bool, episode_leng
     """{morphology: per-episode returns [episodes]} for one checkpoint."""
     _, env, policy, params, policy_input = policy_for(run_dir, targets, episodes, episode_length)
 
-    def rollout(key):
-        key, k_reset = jax.random.split(key)
-        state = env.reset(k_reset)
-
-        def step(carry, key):
-            state, ret, alive = carry
-            action, _ = policy.act(params, policy_input(state.obs), key, deterministic=not stochastic)
-            state = env.step(state, action)
-            ret = ret + alive * state.reward
-            return (state, ret, alive * (1.0 - state.done)), None
-
-        init = (state, jnp.zeros(env.batch_size), jnp.ones(env.batch_size))
-        (_, ret, _), _ = jax.lax.scan(step, init, jax.random.split(key, env.episode_length))
-        return ret
-
-    returns = np.asarray(jax.jit(rollout)(jax.random.PRNGKey(seed)))
+    returns, _ = rollout.first_episodes(
+        env, policy, params, policy_input, jax.random.PRNGKey(seed), env.episode_length, not stochastic
+    )
+    returns = np.asarray(returns)
     return {name: returns[env.morph_id == k] for k, name in enumerate(env.names)}
 
 

@@ -15,8 +15,9 @@ import dataclasses
 import pathlib
 
 import jax
-import jax.numpy as jnp
 import numpy as np
+
+from amorph import rollout
 
 
 @dataclasses.dataclass
@@ -33,10 +34,7 @@ class Recording:
 def record(env, policy, params, policy_input, key, steps: int, deterministic: bool = True) -> Recording:
     rows = np.arange(len(env.morphologies)) * env.num_envs
 
-    def step(carry, key):
-        state, alive, ret = carry
-        action, extras = policy.act(params, policy_input(state.obs), key, deterministic)
-        nxt = env.step(state, action)
+    def keep(state, extras, alive, ret):
         out = {
             "qpos": [d.qpos[0] for d in state.pipeline_state],
             "alive": alive[rows],
@@ -45,17 +43,10 @@ def record(env, policy, params, policy_input, key, steps: int, deterministic: bo
         }
         if "attention" in extras:
             out["attention"] = extras["attention"][:, rows]
-        ret = ret + alive * nxt.reward
-        return (nxt, alive * (1.0 - nxt.done), ret), out
-
-    def rollout(key):
-        k_reset, k_run = jax.random.split(key)
-        state = env.reset(k_reset)
-        ones = jnp.ones(env.batch_size)
-        _, out = jax.lax.scan(step, (state, ones, 0.0 * ones), jax.random.split(k_run, steps))
         return out
 
-    out = jax.device_get(jax.jit(rollout)(key))
+    _, out = rollout.first_episodes(env, policy, params, policy_input, key, steps, deterministic, keep)
+    out = jax.device_get(out)
     return Recording(
         qpos=[np.asarray(q) for q in out["qpos"]],
         alive=np.asarray(out["alive"]),

@@ -140,8 +140,6 @@ class TD3:
         self.capacity = -(-rows // config.steps_per_update) * config.steps_per_update
         self.warmup_updates = -(-config.warmup // (env.num_envs * num_devices * config.steps_per_update))
         self.mask = jnp.asarray(env.node_mask)
-        b, n, f = env.batch_size, env.max_nodes, env.feature_size
-        self.replay_bytes = self.capacity * b * (2 * n * f + n + 2) * 4  # float32, per device
 
     # ------------------------------------------------------------------------------ helpers
     def policy_input(self, state: TD3State):
