@@ -3,8 +3,10 @@
 Loop nesting of `MultiMorphEnv.step` (one jitted function):
   for each morphology k (a Python loop; one mjx.Model each, so shapes stay static)
     vmap over its E environments:
-      frame_skip x mjx.step -> fresh kinematics -> reward terms, termination, node features
-      a fresh random reset, kept where the episode ended (auto-reset)
+      frame_skip physics steps (envs/integrate.py) -> fresh kinematics -> reward terms,
+      termination, node features
+      a fresh random start state (refreshed with the stepped one as a pair), kept where the
+      episode ended (auto-reset)
   concatenate the K blocks -> nodes [K*E, N, F], reward [K*E], ...
 Rows k*E .. (k+1)*E - 1 of every array belong to morphology k.
 """
@@ -21,7 +23,7 @@ from flax import struct
 from mujoco import mjx
 
 from amorph import graph
-from envs import features
+from envs import features, integrate
 from envs.families import FAMILIES, Family, StepInfo
 from envs.morphology import Morphology
 
@@ -42,6 +44,9 @@ class Physics:
     iterations: int | None = None  # constraint solver iterations
     ls_iterations: int | None = None  # line-search iterations
     disable_eulerdamp: bool = False  # skip implicit damping in the Euler integrator
+    # Dense mass matrix and constraint Jacobian. The same equations as sparse; MJX's default
+    # (sparse from nv >= 60, e.g. centipede_20) builds a larger graph that compiles slower.
+    dense: bool = True
 
     def apply(self, mj_model):
         import mujoco  # noqa: PLC0415
@@ -51,6 +56,8 @@ class Physics:
             m.opt.iterations = self.iterations
         if self.ls_iterations is not None:
             m.opt.ls_iterations = self.ls_iterations
+        if self.dense:
+            m.opt.jacobian = mujoco.mjtJacobian.mjJAC_DENSE
         if self.disable_eulerdamp:
             m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_EULERDAMP
         return m
@@ -76,6 +83,7 @@ class _Robot:
         mj_model = physics.apply(morph.mj_model)
         self.model = mjx.put_model(mj_model)
         self.data0 = mjx.make_data(mj_model)
+        self.integrate = integrate.PositionIntegrator(mj_model) if integrate.uses_rk4_step(mj_model) else None
         self.qpos0 = np.asarray(mj_model.qpos0, np.float32)
         self.frame_skip = frame_skip or self.family.frame_skip
         self.dt = float(mj_model.opt.timestep * self.frame_skip)
@@ -107,40 +115,64 @@ class _Robot:
             return jax.random.uniform(key, shape, minval=-scale, maxval=scale)
         return scale * jax.random.normal(key, shape)
 
-    def _sample(self, key) -> mjx.Data:
+    def _draw(self, key) -> mjx.Data:
+        """A start state: noisy qpos, qvel on fresh data, no kinematics yet."""
         kq, kv = jax.random.split(key)
         qpos = self.qpos0 + self._noise(kq, self.family.qpos_noise, self.qpos0.shape)
         qvel = self._noise(kv, self.family.qvel_noise, (self.model.nv,))
-        return self.refresh(self.data0.replace(qpos=qpos, qvel=qvel))
+        return self.data0.replace(qpos=qpos, qvel=qvel)
 
-    def _terminal(self, d: mjx.Data) -> jax.Array:
-        info = StepInfo(d, d, jnp.zeros(self.model.nu), self.dt, self.consts)
-        return self.family.terminated(info)
+    def _accepted(self, key, finish):
+        """finish(draw) -> (refreshed draw, other outputs) for a start state drawn with `key`,
+        redrawn while terminal where the family asks for it. The loop starts as "terminal" so
+        that its body is the only copy of `finish` in the compiled graph."""
+
+        def attempt(carry):
+            key, _, tries, _ = carry
+            key, sub = jax.random.split(key)
+            out = finish(self._draw(sub))
+            info = StepInfo(out[0], out[0], jnp.zeros(self.model.nu), self.dt, self.consts)
+            return key, out, tries + 1, self.family.terminated(info)
+
+        empty = jax.tree.map(lambda x: jnp.zeros(x.shape, x.dtype), jax.eval_shape(finish, self.data0))
+        carry = (key, empty, 0, jnp.bool_(True))
+        if not self.family.resample_reset:
+            return attempt(carry)[1]
+
+        def redraw(carry):
+            _, _, tries, terminal = carry
+            return terminal & (tries < _MAX_RESET_TRIES)
+
+        return jax.lax.while_loop(redraw, attempt, carry)[1]
 
     def reset(self, key) -> tuple[mjx.Data, jax.Array]:
-        key, first = jax.random.split(key)
-        d = self._sample(first)
-        if self.family.resample_reset:
-
-            def again(carry):
-                _, key, tries = carry
-                key, sub = jax.random.split(key)
-                return self._sample(sub), key, tries + 1
-
-            def bad(carry):
-                d, _, tries = carry
-                return self._terminal(d) & (tries < _MAX_RESET_TRIES)
-
-            d, _, _ = jax.lax.while_loop(bad, again, (d, key, 0))
+        (d,) = self._accepted(key, lambda start: (self.refresh(start),))
         return d, self.observe(d)
 
-    def step(self, d: mjx.Data, action: jax.Array):
-        """One control step of one environment; action [nu] in [-1, 1]."""
-        after = jax.lax.fori_loop(0, self.frame_skip, lambda _, x: mjx.step(self.model, x), d.replace(ctrl=action))
-        after = self.refresh(after)
+    def advance(self, d: mjx.Data, action: jax.Array) -> mjx.Data:
+        """frame_skip physics steps under `action` [nu] in [-1, 1]; kinematics not refreshed."""
+        return integrate.physics_steps(self.model, d.replace(ctrl=action), self.frame_skip, self.integrate)
+
+    def _outcome(self, d: mjx.Data, after: mjx.Data, action: jax.Array):
         info = StepInfo(d, after, action, self.dt, self.consts)
-        terms = self.family.reward(info)
-        return after, self.observe(after), terms, self.family.terminated(info)
+        return after, self.observe(after), self.family.reward(info), self.family.terminated(info)
+
+    def step(self, d: mjx.Data, action: jax.Array):
+        """One control step of one environment: (data, nodes, reward terms, terminated)."""
+        return self._outcome(d, self.refresh(self.advance(d, action)), action)
+
+    def step_and_start(self, d: mjx.Data, action: jax.Array, key):
+        """`step` plus a fresh start state for auto-reset: (step's outputs, start data, its nodes).
+        The stepped state and the start state are refreshed as one vmapped pair, so the compiled
+        graph holds one refresh (a redraw refreshes the stepped state again; rare)."""
+        moved = self.advance(d, action)
+
+        def finish(start):
+            pair = jax.vmap(self.refresh)(jax.tree.map(lambda a, b: jnp.stack([a, b]), start, moved))
+            return jax.tree.map(lambda x: x[0], pair), jax.tree.map(lambda x: x[1], pair)
+
+        fresh, after = self._accepted(key, finish)
+        return self._outcome(d, after, action), fresh, self.observe(fresh)
 
 
 def _num_legs(mj_model) -> int:
@@ -249,9 +281,9 @@ class MultiMorphEnv(Env):
         for k, robot in enumerate(self.robots):
             rows = slice(k * self.num_envs, (k + 1) * self.num_envs)
             ctrl = action[rows][:, robot.actuator_node]
-            d, nodes, terms, term = jax.vmap(robot.step)(state.pipeline_state[k], ctrl)
+            step = jax.vmap(robot.step_and_start)
+            (d, nodes, terms, term), d_reset, nodes_reset = step(state.pipeline_state[k], ctrl, reset_keys[rows])
             done = term | (steps[rows] >= self.episode_length)
-            d_reset, nodes_reset = jax.vmap(robot.reset)(reset_keys[rows])
             datas.append(jax.tree.map(lambda a, b, done=done: _where_rows(done, a, b), d_reset, d))
             blocks.append(_where_rows(done, nodes_reset, nodes))
             last.append(nodes)
