@@ -20,6 +20,11 @@ def read_curve(run_dir: pathlib.Path, metric: str) -> tuple[np.ndarray, np.ndarr
     path = pathlib.Path(run_dir) / "progress.csv"
     if not path.is_file():
         raise FileNotFoundError(f"{run_dir}: no progress.csv")
+    return read_csv(path, metric)
+
+
+def read_csv(path: pathlib.Path, metric: str) -> tuple[np.ndarray, np.ndarray]:
+    """(env_steps, metric) of a progress.csv, rows where the metric is NaN dropped."""
     data = np.atleast_1d(np.genfromtxt(path, delimiter=",", names=True, deletechars=""))
     if metric not in data.dtype.names:
         raise KeyError(f"{path}: no column {metric!r}; columns: {', '.join(data.dtype.names)}")

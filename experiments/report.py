@@ -1,0 +1,313 @@
+"""docs/results.md and its figures from experiments/results/, next to the thesis's numbers.
+
+    python experiments/report.py [--results experiments/results] [--out docs/results.md]
+
+Every number on the page is computed here from the raw files that experiments/run.py wrote
+(progress CSVs per seed, eval.json, meta.json); jobs that did not reach their planned steps are
+marked partial, jobs not run yet are listed as such. Hand-written commentary comes from
+experiments/notes.md, included as it is.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import pathlib
+import sys
+
+import numpy as np
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "experiments"))
+
+from run import CENTIPEDES, EXPERIMENTS  # noqa: E402
+
+from plot import group_curve, read_csv  # noqa: E402
+
+KINDS = {"snowflake": "Snowflake", "mlp": "MLP", "nervenet": "NerveNet"}
+# Table 5.1: policy KL per update over the last 10% of 1e7 steps, centipede 6/8/12/20
+THESIS_KL = {"mlp": (0.021, 0.024, 0.031, 0.044), "nervenet": (0.115, 0.137, 0.118, 0.123)}
+THESIS_C20 = {"mlp": "> 3000", "nervenet": "≈ 1600 (its best clip)", "snowflake": "≈ MLP"}
+THESIS_ZERO_SHOT = {  # Table 6.1 (walker rows): mean (s.e.) over 3 seeds x 100 rollouts
+    "walker_3_main": {"amorpheus": "666 (134)", "smp": "176 (157)"},
+    "walker_6_main": {"amorpheus": "1171 (833)", "smp": "729 (136)"},
+}
+
+
+class Job:
+    """One job's raw results: meta.json, per-seed progress CSVs, eval.json files."""
+
+    def __init__(self, folder: pathlib.Path):
+        self.folder = folder
+        self.meta = json.loads((folder / "meta.json").read_text())
+        self.csvs = sorted(folder.glob("seed_*.csv"))
+
+    @property
+    def partial(self) -> bool:
+        return self.meta["status"] != "finished"
+
+    def curves(self, metric: str):
+        curves = [read_csv(c, metric) for c in self.csvs]
+        return [c for c in curves if len(c[0])]
+
+    def final(self, metric: str, fraction: float = 0.1) -> tuple[float, float, int]:
+        """Mean over seeds of each seed's mean over its last `fraction` of updates; s.e. over seeds."""
+        per_seed = []
+        for steps, y in self.curves(metric):
+            last = steps >= steps[-1] - fraction * steps[-1]
+            per_seed.append(float(np.mean(y[last])))
+        if not per_seed:
+            return float("nan"), float("nan"), 0
+        se = float(np.std(per_seed, ddof=1) / np.sqrt(len(per_seed))) if len(per_seed) > 1 else float("nan")
+        return float(np.mean(per_seed)), se, len(per_seed)
+
+    def eval(self, name: str) -> dict | None:
+        path = self.folder / f"eval-{name}" / "eval.json"
+        if not path.exists():
+            return None
+        return {r["morphology"]: r for r in json.loads(path.read_text())["results"]}
+
+
+def load(results: pathlib.Path) -> dict[str, dict[str, Job]]:
+    out = {}
+    for exp in EXPERIMENTS:
+        folder = results / exp
+        out[exp] = {j.name: Job(folder / j.name) for j in EXPERIMENTS[exp] if (folder / j.name / "meta.json").exists()}
+    return out
+
+
+def _fmt(mean: float, se: float, partial: bool = False) -> str:
+    if not np.isfinite(mean):
+        return "—"
+    text = f"{mean:.0f}" if abs(mean) >= 10 else f"{mean:.3f}"
+    if np.isfinite(se):
+        text += f" ({se:.0f})" if abs(mean) >= 10 else f" ({se:.3f})"
+    return text + (" *partial*" if partial else "")
+
+
+def _plot_curves(groups: dict[str, Job], metric: str, title: str, path: pathlib.Path, ylabel: str):
+    import matplotlib  # noqa: PLC0415
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt  # noqa: PLC0415
+
+    fig, ax = plt.subplots(figsize=(5, 3.4))
+    for label, job in groups.items():
+        curves = job.curves(metric)
+        if not curves:
+            continue
+        steps, mean, se = group_curve(curves)
+        line = ax.plot(steps, mean, label=label + (" (partial)" if job.partial else ""))[0]
+        ax.fill_between(steps, mean - se, mean + se, color=line.get_color(), alpha=0.2)
+    ax.set_title(title)
+    ax.set_xlabel("environment steps")
+    ax.set_ylabel(ylabel)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _status_table(jobs: dict[str, dict[str, Job]]) -> list[str]:
+    rows = [
+        "| experiment / job | status | env steps per seed | seeds | train wall time | card | date |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for exp, defined in EXPERIMENTS.items():
+        for d in defined:
+            job = jobs[exp].get(d.name)
+            if job is None:
+                rows.append(f"| {exp}/{d.name} | not run yet | — | — | — | — | — |")
+                continue
+            m = job.meta
+            rows.append(
+                f"| {exp}/{d.name} | {m['status']} | {m['env_steps']:,} of {m['planned_steps']:,} | {len(job.csvs)} | "
+                f"{m['train_wall_s']:.0f} s | {m['device']} | {m['date']} |"
+            )
+    return rows
+
+
+def chapter5(jobs: dict[str, Job], figures: pathlib.Path, rel: str) -> list[str]:
+    lines = ["## Chapter 5: Snowflake", ""]
+    if not jobs:
+        return lines + ["No chapter 5 job has run yet.", ""]
+    lines += [
+        "Final return: each seed's mean episode return over the last 10% of its updates, mean over seeds",
+        "(standard error over seeds). KL: approximate KL of the policy before and after each update, same",
+        "window (thesis Table 5.1).",
+        "",
+        "| centipede | "
+        + " | ".join(f"{v} return" for v in KINDS.values())
+        + " | "
+        + " | ".join(f"{v} KL" for v in KINDS.values())
+        + " | thesis KL MLP / GNN |",
+        "|---|" + "---|" * (2 * len(KINDS) + 1),
+    ]
+    for i, n in enumerate(CENTIPEDES):
+        ret, kl = [], []
+        for kind in KINDS:
+            job = jobs.get(f"{kind}-c{n}")
+            ret.append(_fmt(*job.final("mean_return")[:2], job.partial) if job else "—")
+            kl.append(_fmt(*job.final("approx_kl")[:2], job.partial) if job else "—")
+        thesis = f"{THESIS_KL['mlp'][i]} / {THESIS_KL['nervenet'][i]}"
+        lines.append(f"| {n} | " + " | ".join(ret) + " | " + " | ".join(kl) + f" | {thesis} |")
+    lines += [
+        "",
+        "Thesis, centipede_20 after 1e7 steps: " + "; ".join(f"{KINDS[k]} {v}" for k, v in THESIS_C20.items()) + ".",
+        "",
+    ]
+    for n in CENTIPEDES:
+        groups = {KINDS[k]: jobs[f"{k}-c{n}"] for k in KINDS if f"{k}-c{n}" in jobs}
+        if groups:
+            _plot_curves(
+                groups, "mean_return", f"centipede_{n} (figure 5.7)", figures / f"fig5_7_c{n}.png", "episode return"
+            )
+            lines.append(f"![centipede_{n}]({rel}/fig5_7_c{n}.png)")
+    c20 = {KINDS[k]: jobs[f"{k}-c20"] for k in ("snowflake", "nervenet") if f"{k}-c20" in jobs}
+    if c20:
+        _plot_curves(
+            c20, "approx_kl", "policy KL per update, centipede_20 (fig. 5.11)", figures / "fig5_11_kl.png", "approx. KL"
+        )
+        _plot_curves(
+            c20,
+            "clip_fraction",
+            "clipped fraction, centipede_20 (fig. 5.11)",
+            figures / "fig5_11_clip.png",
+            "fraction clipped",
+        )
+        lines += ["", f"![KL]({rel}/fig5_11_kl.png) ![clipped]({rel}/fig5_11_clip.png)"]
+    lines += ["", "### Zero-shot transfer of the centipede_20 policies (figure 5.8)", ""]
+    evals = {k: jobs[f"{k}-c20"].eval("transfer") for k in KINDS if f"{k}-c20" in jobs}
+    evals = {k: v for k, v in evals.items() if v}
+    if evals:
+        names = list(next(iter(evals.values())))
+        lines += ["| evaluated on | " + " | ".join(KINDS[k] for k in evals) + " |", "|---|" + "---|" * len(evals)]
+        for name in names:
+            lines.append(
+                f"| {name} | "
+                + " | ".join(_fmt(e[name]["mean_return"], e[name]["standard_error"]) for e in evals.values())
+                + " |"
+            )
+    else:
+        lines.append("Not run yet (runs after the centipede_20 jobs finish).")
+    return lines + [""]
+
+
+def frozen(jobs: dict[str, Job], figures: pathlib.Path, rel: str) -> list[str]:
+    lines = ["### Frozen-set ablation on centipede_6 (figure 5.6)", ""]
+    if not jobs:
+        return lines + ["Not run yet.", ""]
+    lines += ["| trained group (the rest frozen) | final return |", "|---|---|"]
+    for name, job in jobs.items():
+        lines.append(f"| {name.removeprefix('centipede_6-')} | {_fmt(*job.final('mean_return')[:2], job.partial)} |")
+    _plot_curves(
+        {n.removeprefix("centipede_6-"): j for n, j in jobs.items()},
+        "mean_return",
+        "centipede_6, frozen sets (fig. 5.6)",
+        figures / "fig5_6.png",
+        "episode return",
+    )
+    return lines + ["", f"![frozen sets]({rel}/fig5_6.png)", ""]
+
+
+def chapter6(walker: dict[str, Job], topology: dict[str, Job], figures: pathlib.Path, rel: str) -> list[str]:
+    lines = ["## Chapter 6: Amorpheus", ""]
+    if walker:
+        lines += ["| walker++ train (TD3) | final return over the 4 robots |", "|---|---|"]
+        for name, job in walker.items():
+            lines.append(f"| {name} | {_fmt(*job.final('mean_return')[:2], job.partial)} |")
+        _plot_curves(
+            walker, "mean_return", "walker++ (figure 6.4)", figures / "fig6_4_walker.png", "mean episode return"
+        )
+        lines += [
+            "",
+            f"![walker++]({rel}/fig6_4_walker.png)",
+            "",
+            "Zero-shot on the walker++ test robots (Table 6.1):",
+            "",
+        ]
+        lines += [
+            "| test robot | " + " | ".join(walker) + " | thesis Amorpheus | thesis SMP |",
+            "|---|" + "---|" * (len(walker) + 2),
+        ]
+        evals = {n: j.eval("zero-shot") for n, j in walker.items()}
+        for robot, thesis in THESIS_ZERO_SHOT.items():
+            cells = [
+                _fmt(e[robot]["mean_return"], e[robot]["standard_error"]) if e and robot in e else "—"
+                for e in evals.values()
+            ]
+            lines.append(f"| {robot} | " + " | ".join(cells) + f" | {thesis['amorpheus']} | {thesis['smp']} |")
+    else:
+        lines.append("walker++ (figure 6.4, Table 6.1): not run yet.")
+    lines += ["", "### Topology ablation (figure 6.1)", ""]
+    if topology:
+        lines += ["| job | final return |", "|---|---|"]
+        for name, job in topology.items():
+            lines.append(f"| {name} | {_fmt(*job.final('mean_return')[:2], job.partial)} |")
+        for kind in ("smp", "nervenet"):
+            groups = {n.removeprefix(kind + "-"): j for n, j in topology.items() if n.startswith(kind + "-")}
+            if groups:
+                _plot_curves(
+                    groups,
+                    "mean_return",
+                    f"{kind}, walker++ topologies (fig. 6.1)",
+                    figures / f"fig6_1_{kind}.png",
+                    "mean episode return",
+                )
+                lines.append(f"![{kind}]({rel}/fig6_1_{kind}.png)")
+    else:
+        lines.append("Not run yet.")
+    return lines + [""]
+
+
+def report(results: pathlib.Path, out: pathlib.Path) -> str:
+    jobs = load(results)
+    figures = out.parent / "media" / "results"
+    rel = "media/results"
+    lines = [
+        "# Results: the thesis's chapters 5 and 6 with amorph",
+        "",
+        "Generated by `python experiments/report.py` from the raw results in `experiments/results/`, which",
+        "`python experiments/run.py` writes (the exact command of every job is in its meta.json and below).",
+        "Three seeds per job, vmapped in one jit. Numbers marked *partial* come from runs that stopped",
+        "before their planned steps.",
+        "",
+        "## What has run",
+        "",
+        *_status_table(jobs),
+        "",
+        *chapter5(jobs["ch5-scaling"], figures, rel),
+        *frozen(jobs["ch5-frozen"], figures, rel),
+        *chapter6(jobs["ch6-walker"], jobs["ch6-topology"], figures, rel),
+        "## Commands",
+        "",
+    ]
+    for exp in jobs.values():
+        for job in exp.values():
+            lines.append(f"- `{job.meta['command']}` ({job.meta['device']}, {job.meta['train_wall_s']:.0f} s)")
+    if not any(jobs.values()):
+        lines.append("None yet: `python experiments/run.py --list` prints every job's command.")
+    notes = ROOT / "experiments" / "notes.md"
+    if notes.exists():
+        lines += ["", notes.read_text().strip()]
+    text = "\n".join(lines) + "\n"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(text)
+    return text
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--results", default=str(ROOT / "experiments" / "results"))
+    p.add_argument("--out", default=str(ROOT / "docs" / "results.md"))
+    args = p.parse_args(argv)
+    report(pathlib.Path(args.results), pathlib.Path(args.out))
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

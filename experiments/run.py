@@ -1,0 +1,236 @@
+"""The thesis's chapter 5 and 6 experiments as named jobs, run piece by piece on a GPU.
+
+    python experiments/run.py --list                          # every experiment, job and command
+    python experiments/run.py ch5-scaling --budget-s 540      # run what is not finished yet
+    python experiments/run.py ch5-scaling --only snowflake-c20 --total-steps 2000000
+    python experiments/report.py                              # docs/results.md from the results
+
+A job is one train.py run (three seeds vmapped in one jit) and the eval.py tables that belong to
+it, run right after training on the same machine (checkpoints of thousands of environments stay
+in experiments/runs/, which git ignores). Raw results land in experiments/results/EXP/JOB/:
+progress CSVs per seed, eval.json files and meta.json (command, card, date, wall time, steps and
+whether the run reached its planned steps). A job that already finished is skipped; one that ran
+out of the budget keeps what it logged and is marked partial, so every session adds results.
+
+`--scale smoke` shrinks every job to a few updates on a handful of environments and writes to
+experiments/results-smoke/ (a check of the pipeline, never a result).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import datetime
+import json
+import os
+import pathlib
+import shutil
+import subprocess
+import sys
+import time
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+SEEDS = 3
+CENTIPEDES = (6, 8, 12, 20)
+TRANSFER = (6, 8, 10, 12, 14, 18, 20)  # zero-shot sizes of figure 5.8
+
+# GPU-sized batches (the thesis's 2,048-step PPO batches keep a GPU idle; see docs/results.md).
+_PPO_GPU = ("--physics", "fast", "--ppo.num_envs", "1024", "--ppo.rollout", "32", "--ppo.minibatches", "16")
+_TD3_GPU = ("--physics", "fast", "--td3.num_envs", "128", "--td3.updates_per_step", "0.0625")
+_SMOKE = {  # flags, and env steps for two updates of that batch (walker++ train: 4 morphologies)
+    "ppo": (("--ppo.num_envs", "2", "--ppo.rollout", "8", "--ppo.minibatches", "2", "--ppo.epochs", "1"), 32),
+    "td3": (("--td3.num_envs", "1", "--td3.warmup", "8", "--td3.steps_per_update", "8", "--td3.replay_size", "64"), 64),
+}
+
+
+@dataclasses.dataclass(frozen=True)
+class Eval:
+    name: str  # results file eval-<name>.json
+    args: tuple[str, ...]  # eval.py arguments after the run folders
+
+
+@dataclasses.dataclass(frozen=True)
+class Job:
+    name: str
+    algo: str
+    args: tuple[str, ...]  # train.py arguments (without run dir, seeds, steps)
+    total_steps: int = 10_000_000
+    evals: tuple[Eval, ...] = ()
+
+
+def _centipede(kind: str, n: int, evals=()) -> Job:
+    args = ("--preset", f"{kind}-centipede20", "--morphologies", f"centipede_{n}", *_PPO_GPU)
+    return Job(f"{kind}-c{n}", "ppo", args, evals=evals)
+
+
+_TRANSFER_EVAL = (Eval("transfer", ("--morphologies", ",".join(f"centipede_{n}" for n in TRANSFER))),)
+_FROZEN = {  # figure 5.6: train one group, freeze the rest (snowflake = train the updater only)
+    "train-all": "",
+    "train-encoder": "embedding,messages,updater,decoder",
+    "train-messages": "encoder,embedding,updater,decoder",
+    "train-updater": "encoder,embedding,messages,decoder",
+    "train-decoder": "encoder,embedding,messages,updater",
+}
+_ZERO_SHOT = (Eval("zero-shot", ("--benchmark", "walker++", "--split", "test")),)
+
+
+def _walker(kind: str, topology: str | None = None, evals=()) -> Job:
+    preset = "amorpheus-walker++" if kind == "transformer" else "smp-walker++"
+    args = ("--preset", preset, *_TD3_GPU)
+    if kind == "nervenet":
+        args += ("--policy.kind", "nervenet")
+    if topology:
+        args += ("--policy.topology", topology)
+    name = {"transformer": "amorpheus", "smp": "smp", "nervenet": "nervenet"}[kind] + (
+        f"-{topology}" if topology else ""
+    )
+    return Job(name, "td3", args, evals=evals)
+
+
+EXPERIMENTS: dict[str, tuple[Job, ...]] = {
+    # figure 5.7 and table 5.1 / figure 5.11 (KL and clipped fraction are in every progress.csv);
+    # figure 5.8 from the evals of the centipede_20 jobs
+    "ch5-scaling": tuple(
+        _centipede(kind, n, evals=_TRANSFER_EVAL if n == 20 else ())
+        for n in CENTIPEDES
+        for kind in ("snowflake", "mlp", "nervenet")
+    ),
+    # figure 5.6
+    "ch5-frozen": tuple(
+        Job(f"centipede_6-{name}", "ppo", _centipede("snowflake", 6).args + ("--policy.frozen", groups))
+        for name, groups in _FROZEN.items()
+    ),
+    # figure 6.4 and table 6.1
+    "ch6-walker": (_walker("transformer", evals=_ZERO_SHOT), _walker("smp", evals=_ZERO_SHOT)),
+    # figure 6.1
+    "ch6-topology": tuple(
+        _walker(kind, topology) for kind in ("smp", "nervenet") for topology in ("morphology", "star", "line", "full")
+    ),
+}
+
+
+def command(job: Job, run_dir: pathlib.Path, total_steps: int, scale: str) -> list[str]:
+    cmd = [sys.executable, "train.py", *job.args, "--seeds", str(SEEDS), "--total_steps", str(total_steps)]
+    if scale == "smoke":
+        cmd += [*_SMOKE[job.algo][0], "--physics", "fast"]
+    return cmd + ["--checkpoint_every", "1000000", "--run-dir", str(run_dir)]
+
+
+def _device() -> str:
+    try:
+        out = subprocess.run(
+            ["nvidia-smi", "--query-gpu=name", "--format=csv,noheader"], capture_output=True, text=True, check=True
+        )
+        return out.stdout.strip().splitlines()[0]
+    except (OSError, subprocess.CalledProcessError, IndexError):
+        return "CPU"
+
+
+def _env_steps(csv: pathlib.Path) -> int:
+    lines = csv.read_text().strip().splitlines() if csv.exists() else []
+    return int(lines[-1].split(",")[1]) if len(lines) > 1 else 0
+
+
+def run_job(exp: str, job: Job, args) -> dict:
+    results = ROOT / ("experiments/results" if args.scale == "full" else "experiments/results-smoke") / exp / job.name
+    run_dir = ROOT / "experiments/runs" / args.scale / exp / job.name
+    steps = args.total_steps or (job.total_steps if args.scale == "full" else _SMOKE[job.algo][1])
+    cmd = command(job, run_dir, steps, args.scale)
+    if run_dir.exists():
+        shutil.rmtree(run_dir)  # a run is finished in one go (resuming across machines is not possible)
+    results.mkdir(parents=True, exist_ok=True)
+    started = time.time()
+    budget = max(1.0, args.deadline - started)
+    print(f"[{exp}/{job.name}] {' '.join(cmd[1:])}", flush=True)
+    with open(results / "train.log", "w") as log:
+        try:
+            proc = subprocess.run(cmd, check=False, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT, timeout=budget)
+            rc = proc.returncode
+        except subprocess.TimeoutExpired:
+            rc = "timeout"
+    wall = time.time() - started
+    seeds = sorted(run_dir.glob("seed_*/progress.csv"))
+    for csv in seeds:
+        shutil.copy(csv, results / f"{csv.parent.name}.csv")
+    done = min((_env_steps(c) for c in seeds), default=0)
+    meta = {
+        "experiment": exp,
+        "job": job.name,
+        "command": " ".join(["python", *cmd[1:-2], "--run-dir", f"experiments/runs/{args.scale}/{exp}/{job.name}"]),
+        "device": _device(),
+        "date": datetime.date.today().isoformat(),
+        "scale": args.scale,
+        "train_wall_s": round(wall, 1),
+        "train_exit": rc,
+        "planned_steps": steps,
+        "env_steps": done,
+        "status": "finished" if rc == 0 and done >= steps else "partial",
+        "evals": {},
+    }
+    if meta["status"] == "finished":
+        for ev in job.evals:
+            out = results / f"eval-{ev.name}"
+            episodes = ("--episodes", "2" if args.scale == "smoke" else "100")
+            ecmd = [sys.executable, "eval.py", *map(str, [p.parent for p in seeds]), *ev.args, *episodes]
+            ecmd += ["--out", str(out)]
+            t0 = time.time()
+            left = max(1.0, args.deadline - t0)
+            try:
+                proc = subprocess.run(ecmd, check=False, cwd=ROOT, capture_output=True, text=True, timeout=left)
+                erc = proc.returncode
+                (out / "eval.log").parent.mkdir(parents=True, exist_ok=True)
+                (out / "eval.log").write_text(proc.stdout + proc.stderr)
+            except subprocess.TimeoutExpired:
+                erc = "timeout"
+            meta["evals"][ev.name] = {"exit": erc, "wall_s": round(time.time() - t0, 1), "args": list(ev.args)}
+    (results / "meta.json").write_text(json.dumps(meta, indent=2) + "\n")
+    print(f"[{exp}/{job.name}] {meta['status']}: {done:,} env steps per seed in {wall:.0f} s", flush=True)
+    return meta
+
+
+def _finished(exp: str, job: Job, scale: str) -> bool:
+    meta = ROOT / ("experiments/results" if scale == "full" else "experiments/results-smoke") / exp / job.name
+    meta = meta / "meta.json"
+    return meta.exists() and json.loads(meta.read_text())["status"] == "finished"
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("experiments", nargs="*", help=f"any of {', '.join(EXPERIMENTS)}")
+    p.add_argument("--list", action="store_true", help="print every job's train.py command and exit")
+    p.add_argument("--only", nargs="*", default=None, help="job names to run (default: all unfinished)")
+    p.add_argument("--budget-s", type=float, default=540.0, help="wall-clock budget of this invocation")
+    p.add_argument("--total-steps", type=int, default=None, help="override the jobs' 1e7 steps (marked partial)")
+    p.add_argument("--scale", choices=["full", "smoke"], default="full")
+    p.add_argument("--rerun", action="store_true", help="run finished jobs again")
+    args = p.parse_args(argv)
+    unknown = [e for e in args.experiments if e not in EXPERIMENTS]
+    if unknown:
+        p.error(f"unknown experiment(s) {', '.join(unknown)}; known: {', '.join(EXPERIMENTS)}")
+    chosen = args.experiments or list(EXPERIMENTS)
+    if args.list:
+        for exp in chosen:
+            for job in EXPERIMENTS[exp]:
+                run_dir = pathlib.Path("experiments/runs/full") / exp / job.name
+                print(f"{exp}/{job.name}: python {' '.join(command(job, run_dir, job.total_steps, 'full')[1:])}")
+        return 0
+    args.deadline = time.time() + args.budget_s
+    os.environ.setdefault("PYTHONUNBUFFERED", "1")
+    ran = 0
+    for exp in chosen:
+        for job in EXPERIMENTS[exp]:
+            if args.only is not None and job.name not in args.only:
+                continue
+            if not args.rerun and _finished(exp, job, args.scale):
+                continue
+            if time.time() > args.deadline - 30:
+                print("budget spent; run again to continue", flush=True)
+                return 0
+            run_job(exp, job, args)
+            ran += 1
+    print(f"{ran} job(s) run", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,70 @@
+"""experiments/: every job's command is a valid train.py configuration; the report's numbers by hand."""
+
+import json
+import pathlib
+import sys
+
+import numpy as np
+import pytest
+
+from amorph import config as config_lib
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "experiments"))
+
+import report  # noqa: E402
+import run  # noqa: E402
+
+
+@pytest.mark.parametrize("exp", list(run.EXPERIMENTS))
+def test_every_job_is_a_valid_config(exp, tmp_path):
+    for job in run.EXPERIMENTS[exp]:
+        for scale in ("full", "smoke"):
+            argv = run.command(job, tmp_path / job.name, job.total_steps, scale)[2:]
+            args = config_lib.parser("x").parse_args(argv)
+            config = config_lib.from_args(args)
+            assert config.algo == job.algo and config.seeds == run.SEEDS
+            assert config.physics == "fast"
+
+
+def test_unknown_experiment_is_named(capsys):
+    with pytest.raises(SystemExit):
+        run.main(["ch9-nothing"])
+    assert "ch9-nothing" in capsys.readouterr().err
+
+
+def _job(folder, status, seeds):
+    folder.mkdir(parents=True)
+    for i, rows in enumerate(seeds):
+        lines = ["update,env_steps,mean_return,approx_kl,clip_fraction"] + [
+            f"{j},{s},{r},{k},{k}" for j, (s, r, k) in enumerate(rows)
+        ]
+        (folder / f"seed_{i}.csv").write_text("\n".join(lines) + "\n")
+    meta = {
+        "status": status,
+        "command": "python train.py ...",
+        "device": "test",
+        "date": "2026-12-13",
+        "train_wall_s": 1.0,
+        "env_steps": seeds[0][-1][0],
+        "planned_steps": 1000,
+    }
+    (folder / "meta.json").write_text(json.dumps(meta))
+
+
+def test_report_final_returns_by_hand(tmp_path):
+    results = tmp_path / "results"
+    # Steps 100..1000; the last 10% of 1000 steps keeps rows at >= 900: (900, 1000).
+    rows = lambda a, b: [(s, 0.0, 0.5) for s in range(100, 900, 100)] + [(900, a, 0.1), (1000, b, 0.3)]  # noqa: E731
+    _job(results / "ch5-scaling" / "snowflake-c20", "finished", [rows(10, 30), rows(50, 70), rows(30, 50)])
+    _job(results / "ch5-scaling" / "mlp-c20", "partial", [rows(100, 100)])
+    job = report.Job(results / "ch5-scaling" / "snowflake-c20")
+    mean, se, n = job.final("mean_return")
+    # Per-seed means 20, 60, 40 -> mean 40, s.e. = std([20, 60, 40], ddof=1) / sqrt(3) = 20 / sqrt(3).
+    assert n == 3 and mean == pytest.approx(40.0) and se == pytest.approx(20 / np.sqrt(3))
+    assert job.final("approx_kl")[0] == pytest.approx(0.2)
+    text = report.report(results, tmp_path / "docs" / "results.md")
+    assert "| ch5-scaling/snowflake-c20 | finished |" in text
+    assert "| ch5-scaling/nervenet-c6 | not run yet |" in text
+    assert "| 20 | 40 (12) | 100 *partial* |" in text  # s.e. of one seed is undefined: none shown
+    assert (tmp_path / "docs" / "media" / "results" / "fig5_7_c20.png").stat().st_size > 0
