@@ -47,22 +47,16 @@ def aggregate(per_run: list[np.ndarray]) -> tuple[float, float]:
     return float(means.mean()), float(means.std(ddof=1) / np.sqrt(len(means)))
 
 
-def load_run(run_dir: pathlib.Path):
-    """(config, learner of its training set, its trained state: one device's replica) of a run folder."""
+def policy_for(run_dir, targets, episodes: int, episode_length: int | None):
+    """(config, env over `targets` with `episodes` environments each, policy, params, policy_input)
+    of a checkpoint; a clear error where its policy cannot act on a target, found from the run's
+    config before the checkpoint is read."""
+    run_dir = pathlib.Path(run_dir)
     config = checkpoint.read_config(run_dir)
     if config.seeds > 1:
         raise ValueError(f"{run_dir} holds {config.seeds} seeds; evaluate its seed_* folders")
-    runner = train.lifted(config)
-    state = checkpoint.restore(checkpoint.manager(run_dir), runner.abstract())
-    return config, runner.learner, runner.replica(state)
-
-
-def policy_for(run_dir, targets, episodes: int, episode_length: int | None):
-    """(config, env over `targets` with `episodes` environments each, policy, params, policy_input)
-    of a checkpoint; a clear error where its policy cannot act on a target."""
-    config, learner, trained = load_run(pathlib.Path(run_dir))
-    policy_input, params = learner.policy_input(trained), trained.params["policy"]
-    trained_nodes = learner.env.max_nodes
+    runner = train.lifted(train.resolve_devices(config))
+    trained_nodes = runner.learner.env.max_nodes
     largest = max(envs.load(t).num_nodes for t in morphologies.resolve(targets))
     if config.policy.kind == "mlp" and largest > trained_nodes:
         raise ValueError(
@@ -71,13 +65,14 @@ def policy_for(run_dir, targets, episodes: int, episode_length: int | None):
     env = envs.make(
         targets,
         num_envs=episodes,
-        features=learner.env.scheme,
+        features=runner.learner.env.scheme,
         physics=config.physics,
         episode_length=episode_length or config.episode_length,
         max_nodes=trained_nodes if config.policy.kind == "mlp" else None,
     )
     policy = make_policy(config.policy, GraphSpec.from_env(env, config.policy.topology))
-    return config, env, policy, params, policy_input
+    state = runner.replica(checkpoint.restore(checkpoint.manager(run_dir), runner.abstract()))
+    return config, env, policy, state.params["policy"], runner.learner.policy_input(state)
 
 
 def evaluate_run(run_dir, targets, episodes: int, stochastic: bool, episode_length: int | None, seed: int):

@@ -12,6 +12,7 @@ from test_envs import USER_XML
 
 import eval as evaluate
 import train
+from amorph.config import Config
 from amorph.models import PolicyConfig
 
 TINY = tiny_config()
@@ -82,6 +83,11 @@ def test_errors_exit_non_zero_and_name_the_problem(runs, tmp_path, capsys):
     shutil.copytree(runs / "seed0", corrupt)
     (corrupt / "config.json").write_text('{"policy": {"kind": "mlp"')  # cut off mid-write by hand
     cases.append(([str(corrupt), "--morphologies", "cheetah_2_back"], "corrupt or incompatible config"))
+    smp = tmp_path / "smp"  # only the config: the child count is checked before any checkpoint is read
+    smp.mkdir()
+    config = Config(morphologies=("cheetah_2_back",), policy=PolicyConfig(kind="smp", max_children=2))
+    (smp / "config.json").write_text(config.to_json())
+    cases.append(([str(smp), "--morphologies", "humanoid_2d_9_full"], "this SMP model was built for at most 2"))
     for argv, message in cases:
         assert evaluate.main([*argv, *ARGS]) == 1
         assert message in capsys.readouterr().err
