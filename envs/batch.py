@@ -122,31 +122,31 @@ class _Robot:
         qvel = self._noise(kv, self.family.qvel_noise, (self.model.nv,))
         return self.data0.replace(qpos=qpos, qvel=qvel)
 
-    def _accepted(self, key, finish):
-        """finish(draw) -> (refreshed draw, other outputs) for a start state drawn with `key`,
-        redrawn while terminal where the family asks for it. The loop starts as "terminal" so
-        that its body is the only copy of `finish` in the compiled graph."""
+    def start(self, key) -> mjx.Data:
+        """A start state as `_draw`, redrawn while terminal where the family asks for it.
 
-        def attempt(carry):
-            key, _, tries, _ = carry
-            key, sub = jax.random.split(key)
-            out = finish(self._draw(sub))
-            info = StepInfo(out[0], out[0], jnp.zeros(self.model.nu), self.dt, self.consts)
-            return key, out, tries + 1, self.family.terminated(info)
-
-        empty = jax.tree.map(lambda x: jnp.zeros(x.shape, x.dtype), jax.eval_shape(finish, self.data0))
-        carry = (key, empty, 0, jnp.bool_(True))
+        The check reads positions only, so the loop runs kinematics, not the full forward: under
+        vmap the loop runs until every environment has drawn a good state (centipede_20 passes
+        its checks on about a third of the draws, so a batch of thousands takes some 20 rounds)."""
         if not self.family.resample_reset:
-            return attempt(carry)[1]
+            return self._draw(jax.random.split(key)[1])
 
-        def redraw(carry):
+        def again(carry):
+            _, key, tries, _ = carry
+            key, sub = jax.random.split(key)
+            d = self._draw(sub)
+            moved = mjx.kinematics(self.model, d)
+            info = StepInfo(moved, moved, jnp.zeros(self.model.nu), self.dt, self.consts)
+            return d, key, tries + 1, self.family.terminated(info)
+
+        def bad(carry):
             _, _, tries, terminal = carry
             return terminal & (tries < _MAX_RESET_TRIES)
 
-        return jax.lax.while_loop(redraw, attempt, carry)[1]
+        return jax.lax.while_loop(bad, again, (self.data0, key, 0, jnp.bool_(True)))[0]
 
     def reset(self, key) -> tuple[mjx.Data, jax.Array]:
-        (d,) = self._accepted(key, lambda start: (self.refresh(start),))
+        d = self.refresh(self.start(key))
         return d, self.observe(d)
 
     def advance(self, d: mjx.Data, action: jax.Array) -> mjx.Data:
@@ -164,14 +164,10 @@ class _Robot:
     def step_and_start(self, d: mjx.Data, action: jax.Array, key):
         """`step` plus a fresh start state for auto-reset: (step's outputs, start data, its nodes).
         The stepped state and the start state are refreshed as one vmapped pair, so the compiled
-        graph holds one refresh (a redraw refreshes the stepped state again; rare)."""
-        moved = self.advance(d, action)
-
-        def finish(start):
-            pair = jax.vmap(self.refresh)(jax.tree.map(lambda a, b: jnp.stack([a, b]), start, moved))
-            return jax.tree.map(lambda x: x[0], pair), jax.tree.map(lambda x: x[1], pair)
-
-        fresh, after = self._accepted(key, finish)
+        graph holds one refresh."""
+        pair = jax.tree.map(lambda a, b: jnp.stack([a, b]), self.advance(d, action), self.start(key))
+        pair = jax.vmap(self.refresh)(pair)
+        after, fresh = (jax.tree.map(lambda x, i=i: x[i], pair) for i in (0, 1))
         return self._outcome(d, after, action), fresh, self.observe(fresh)
 
 

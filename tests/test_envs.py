@@ -7,9 +7,11 @@ import mujoco
 import numpy as np
 import pytest
 from conftest import cached_env, jitted
+from mujoco import mjx
 
 import envs
 from envs import features
+from envs.families import StepInfo, centipede_unhealthy
 
 USER_XML = """
 <mujoco model="snake">
@@ -236,6 +238,27 @@ def test_truncation_and_fresh_random_resets():
             assert not np.allclose(state.info["last_obs"], state.obs.nodes)
     assert not np.allclose(starts[0][0], starts[0][1])  # environments differ
     assert not np.allclose(starts[1], starts[2])  # every episode starts from a new random state
+
+
+def test_centipede_starts_are_redrawn_until_healthy():
+    """centipede_12's reset noise accumulates along its torso chain: about 30% of the draws fail
+    SPEC's checks. Every start state, at reset and at auto-reset, must pass them."""
+    env = cached_env(["centipede_12"], num_envs=16, physics="fast", episode_length=1)
+    robot = env.robots[0]
+    raw = jax.vmap(lambda k: robot.family.terminated(_start_info(robot, robot._draw(k))))
+    assert 0.1 < float(jnp.mean(raw(jax.random.split(jax.random.PRNGKey(0), 64)))) < 0.6  # the draws do fail
+    reset, step = jitted(env)
+    state = reset(jax.random.PRNGKey(0))
+    unhealthy = jax.vmap(lambda d: centipede_unhealthy(d, robot.consts["torsos"]))
+    assert not unhealthy(state.pipeline_state[0]).any()
+    state = step(state, jnp.zeros((env.batch_size, env.max_nodes)))
+    assert (state.done == 1).all()  # every episode truncated after one step: all restarted
+    assert not unhealthy(state.pipeline_state[0]).any()
+
+
+def _start_info(robot, d):
+    d = mjx.kinematics(robot.model, d)
+    return StepInfo(d, d, jnp.zeros(robot.model.nu), robot.dt, robot.consts)
 
 
 def test_bad_input_errors(tmp_path):
