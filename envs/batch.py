@@ -135,15 +135,18 @@ class _Robot:
             _, key, tries, _ = carry
             key, sub = jax.random.split(key)
             d = self._draw(sub)
-            moved = mjx.kinematics(self.model, d)
-            info = StepInfo(moved, moved, jnp.zeros(self.model.nu), self.dt, self.consts)
-            return d, key, tries + 1, self.family.terminated(info)
+            return d, key, tries + 1, self.start_is_terminal(d)
 
         def bad(carry):
             _, _, tries, terminal = carry
             return terminal & (tries < _MAX_RESET_TRIES)
 
         return jax.lax.while_loop(bad, again, (self.data0, key, 0, jnp.bool_(True)))[0]
+
+    def start_is_terminal(self, d: mjx.Data) -> jax.Array:
+        """The family's termination check on a drawn start state (kinematics only)."""
+        placed = mjx.kinematics(self.model, d)
+        return self.family.terminated(StepInfo(placed, placed, jnp.zeros(self.model.nu), self.dt, self.consts))
 
     def reset(self, key) -> tuple[mjx.Data, jax.Array]:
         d = self.refresh(self.start(key))

@@ -9,8 +9,9 @@ forward: stage 0 has A = 0, so it evaluates the start state itself. Every stage 
 constraint solver from the same `qacc_warmstart`, and the step saves the last stage's
 acceleration for the next one, as MJX does.
 
-`physics_step(model, d, n)` runs n physics steps: this RK4 step for RK4 models without
-activation states, `mjx.step` otherwise (Euler is already one forward per step).
+`physics_steps(model, d, n, integrate)` runs n physics steps: this RK4 step where `integrate` is
+given (RK4 models without activation states, see `uses_rk4_step`), `mjx.step` otherwise (Euler is
+already one forward per step).
 """
 
 from __future__ import annotations

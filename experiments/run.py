@@ -112,7 +112,7 @@ EXPERIMENTS: dict[str, tuple[Job, ...]] = {
 def command(job: Job, run_dir: pathlib.Path, total_steps: int, scale: str) -> list[str]:
     cmd = [sys.executable, "train.py", *job.args, "--seeds", str(SEEDS), "--total_steps", str(total_steps)]
     if scale == "smoke":
-        cmd += [*_SMOKE[job.algo][0], "--physics", "fast"]
+        cmd += list(_SMOKE[job.algo][0])
     return cmd + ["--checkpoint_every", "1000000", "--run-dir", str(run_dir)]
 
 
@@ -132,7 +132,7 @@ def _env_steps(csv: pathlib.Path) -> int:
 
 
 def run_job(exp: str, job: Job, args) -> dict:
-    results = ROOT / ("experiments/results" if args.scale == "full" else "experiments/results-smoke") / exp / job.name
+    results = results_dir(exp, job, args.scale)
     run_dir = ROOT / "experiments/runs" / args.scale / exp / job.name
     steps = args.total_steps or (job.total_steps if args.scale == "full" else _SMOKE[job.algo][1])
     cmd = command(job, run_dir, steps, args.scale)
@@ -188,9 +188,12 @@ def run_job(exp: str, job: Job, args) -> dict:
     return meta
 
 
+def results_dir(exp: str, job: Job, scale: str) -> pathlib.Path:
+    return ROOT / ("experiments/results" if scale == "full" else "experiments/results-smoke") / exp / job.name
+
+
 def _finished(exp: str, job: Job, scale: str) -> bool:
-    meta = ROOT / ("experiments/results" if scale == "full" else "experiments/results-smoke") / exp / job.name
-    meta = meta / "meta.json"
+    meta = results_dir(exp, job, scale) / "meta.json"
     return meta.exists() and json.loads(meta.read_text())["status"] == "finished"
 
 

@@ -7,11 +7,10 @@ import mujoco
 import numpy as np
 import pytest
 from conftest import cached_env, jitted
-from mujoco import mjx
 
 import envs
 from envs import features
-from envs.families import StepInfo, centipede_unhealthy
+from envs.families import centipede_unhealthy
 
 USER_XML = """
 <mujoco model="snake">
@@ -245,7 +244,7 @@ def test_centipede_starts_are_redrawn_until_healthy():
     SPEC's checks. Every start state, at reset and at auto-reset, must pass them."""
     env = cached_env(["centipede_12"], num_envs=16, physics="fast", episode_length=1)
     robot = env.robots[0]
-    raw = jax.vmap(lambda k: robot.family.terminated(_start_info(robot, robot._draw(k))))
+    raw = jax.vmap(lambda k: robot.start_is_terminal(robot._draw(k)))
     assert 0.1 < float(jnp.mean(raw(jax.random.split(jax.random.PRNGKey(0), 64)))) < 0.6  # the draws do fail
     reset, step = jitted(env)
     state = reset(jax.random.PRNGKey(0))
@@ -254,11 +253,6 @@ def test_centipede_starts_are_redrawn_until_healthy():
     state = step(state, jnp.zeros((env.batch_size, env.max_nodes)))
     assert (state.done == 1).all()  # every episode truncated after one step: all restarted
     assert not unhealthy(state.pipeline_state[0]).any()
-
-
-def _start_info(robot, d):
-    d = mjx.kinematics(robot.model, d)
-    return StepInfo(d, d, jnp.zeros(robot.model.nu), robot.dt, robot.consts)
 
 
 def test_bad_input_errors(tmp_path):
