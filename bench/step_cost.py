@@ -1,0 +1,110 @@
+"""Where an environment step's cost goes: compile size and time, the forward's parts, start redraws.
+
+    python bench/step_cost.py compile --sets centipede_20 walker++
+    python bench/step_cost.py forward --model centipede_20 --batch 64
+    python bench/step_cost.py starts --model centipede_20 --draws 64
+
+`compile`: HLO lines and compile seconds of the jitted `MultiMorphEnv.step` (2 envs per
+morphology, physics "fast"), without a compilation cache. `forward`: milliseconds of one vmapped
+`mjx.forward` under variants of the solver settings (timing only: the variants are not faithful).
+`starts`: the fraction of raw start draws that fail the family's checks (the redraw loop's load).
+"""
+
+from __future__ import annotations
+
+import amorph.xla_flags  # noqa: F401  (first: a CPU flag MJX needs must be set before JAX starts)
+
+# isort: split
+import argparse  # noqa: E402
+import time  # noqa: E402
+
+import jax  # noqa: E402
+import jax.numpy as jnp  # noqa: E402
+import mujoco  # noqa: E402
+from mujoco import mjx  # noqa: E402
+
+import envs  # noqa: E402
+from envs.batch import PHYSICS  # noqa: E402
+
+
+def compile_cost(names: list[str]) -> dict:
+    env = envs.make(names, num_envs=2, physics="fast")
+    state = env.reset(jax.random.PRNGKey(0))
+    actions = jnp.zeros((env.batch_size, env.max_nodes))
+    t0 = time.perf_counter()
+    lowered = jax.jit(env.step).lower(state, actions)
+    t1 = time.perf_counter()
+    lowered.compile()
+    return {
+        "sets": names,
+        "hlo_lines": lowered.as_text().count("\n"),
+        "trace_s": round(t1 - t0, 1),
+        "compile_s": round(time.perf_counter() - t1, 1),
+    }
+
+
+def _disable(bit):
+    return lambda m: setattr(m.opt, "disableflags", m.opt.disableflags | bit)
+
+
+_VARIANTS = {
+    "as used (fast)": lambda m: None,
+    "contacts disabled": _disable(mujoco.mjtDisableBit.mjDSBL_CONTACT),
+    "joint limits disabled": _disable(mujoco.mjtDisableBit.mjDSBL_LIMIT),
+    "Newton 1 / line search 1": lambda m: (setattr(m.opt, "iterations", 1), setattr(m.opt, "ls_iterations", 1)),
+    "elliptic cones": lambda m: setattr(m.opt, "cone", mujoco.mjtCone.mjCONE_ELLIPTIC),
+    "CG solver": lambda m: setattr(m.opt, "solver", mujoco.mjtSolver.mjSOL_CG),
+}
+
+
+def forward_cost(name: str, batch: int, repeats: int = 5) -> list[dict]:
+    rows = []
+    for label, edit in _VARIANTS.items():
+        mj = PHYSICS["fast"].apply(envs.load(name).mj_model)
+        edit(mj)
+        model, d0 = mjx.put_model(mj), mjx.make_data(mj)
+        keys = jax.random.split(jax.random.PRNGKey(0), batch)
+        d = jax.vmap(lambda k, d0=d0: d0.replace(qpos=d0.qpos + 0.01 * jax.random.normal(k, d0.qpos.shape)))(keys)
+        fwd = jax.jit(jax.vmap(lambda d, model=model: mjx.forward(model, d).qacc))
+        jax.block_until_ready(fwd(d))
+        t0 = time.perf_counter()
+        for _ in range(repeats):
+            out = fwd(d)
+        jax.block_until_ready(out)
+        ms = (time.perf_counter() - t0) / repeats * 1000
+        rows.append({"variant": label, "constraint_rows": int(d0._impl.efc_J.shape[0]), "ms": round(ms, 1)})
+    return rows
+
+
+def start_failures(name: str, draws: int) -> float:
+    robot = envs.make([name], num_envs=1).robots[0]
+    check = jax.jit(jax.vmap(lambda k: robot.start_is_terminal(robot._draw(k))))
+    return float(jnp.mean(check(jax.random.split(jax.random.PRNGKey(0), draws))))
+
+
+def main(argv=None) -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="what", required=True)
+    c = sub.add_parser("compile")
+    c.add_argument("--sets", nargs="+", default=["centipede_20", "walker++"])
+    f = sub.add_parser("forward")
+    f.add_argument("--model", default="centipede_20")
+    f.add_argument("--batch", type=int, default=64)
+    s = sub.add_parser("starts")
+    s.add_argument("--model", nargs="+", default=["centipede_6", "centipede_12", "centipede_20"])
+    s.add_argument("--draws", type=int, default=64)
+    args = p.parse_args(argv)
+    if args.what == "compile":
+        for name in args.sets:
+            print(compile_cost([name]), flush=True)
+    elif args.what == "forward":
+        for row in forward_cost(args.model, args.batch):
+            print(row, flush=True)
+    else:
+        for name in args.model:
+            fraction = start_failures(name, args.draws)
+            print({"model": name, "draws": args.draws, "terminal_fraction": fraction}, flush=True)
+
+
+if __name__ == "__main__":
+    main()
