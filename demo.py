@@ -30,7 +30,7 @@ def main(argv=None) -> None:
     parser.add_argument("--steps", type=int, default=200, help="control steps")
     parser.add_argument("--out", default="runs/demo/steps.csv")
     args = parser.parse_args(argv)
-    jax.config.update("jax_compilation_cache_dir", str(pathlib.Path.home() / ".cache" / "amorph-jax"))
+    amorph.xla_flags.use_compilation_cache()
 
     env = envs.make(args.morphologies, num_envs=args.num_envs)
     print(

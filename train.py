@@ -79,7 +79,7 @@ def resolve_devices(config: config_lib.Config) -> config_lib.Config:
 def run(config: config_lib.Config, run_dir: pathlib.Path, resume: bool, max_updates: int | None = None):
     """Train until the run's total_steps (or `max_updates` more updates); returns the state
     (with leading [devices, seeds] axes where there are several)."""
-    jax.config.update("jax_compilation_cache_dir", str(pathlib.Path.home() / ".cache" / "amorph-jax"))
+    amorph.xla_flags.use_compilation_cache()
     config = resolve_devices(config)
     run_dir = pathlib.Path(run_dir)
     runner = lifted(config)

@@ -17,3 +17,12 @@ def _has_cuda_plugin() -> bool:
 
 if "XLA_FLAGS" not in os.environ and not _has_cuda_plugin():
     os.environ["XLA_FLAGS"] = _CPU_FLAG
+
+
+def use_compilation_cache() -> None:
+    """Keep compiled programs across processes: in $JAX_COMPILATION_CACHE_DIR where that is set,
+    else in ~/.cache/amorph-jax. A run after the first then starts in seconds."""
+    import jax
+
+    default = os.path.join(os.path.expanduser("~"), ".cache", "amorph-jax")
+    jax.config.update("jax_compilation_cache_dir", os.environ.get("JAX_COMPILATION_CACHE_DIR") or default)

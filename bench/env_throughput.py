@@ -11,18 +11,21 @@ state, median and worst over 50 steps of random actions). One JSON line per meas
 
 from __future__ import annotations
 
-import argparse
-import json
-import os
-import sys
-import time
+import amorph.xla_flags  # (first: a CPU flag MJX needs must be set before JAX starts)
 
-import jax
-import mujoco
-import numpy as np
+# isort: split
+import argparse  # noqa: E402
+import json  # noqa: E402
+import os  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
 
-import envs
-import morphologies
+import jax  # noqa: E402
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+
+import envs  # noqa: E402
+import morphologies  # noqa: E402
 
 
 def emit(row: dict, out) -> None:
@@ -109,6 +112,7 @@ def main(argv=None) -> None:
     parser.add_argument("--c-steps", type=int, default=2000)
     parser.add_argument("--out", default=os.environ.get("BENCH_OUT"))
     args = parser.parse_args(argv)
+    amorph.xla_flags.use_compilation_cache()
     device = jax.devices()[0].device_kind
     for item in args.sets:
         names = morphologies.resolve([item], "train")
