@@ -27,20 +27,31 @@ import envs  # noqa: E402
 from envs.batch import PHYSICS  # noqa: E402
 
 
-def compile_cost(names: list[str]) -> dict:
-    env = envs.make(names, num_envs=2, physics="fast")
-    state = env.reset(jax.random.PRNGKey(0))
+def compile_cost(names: list[str], num_envs: int = 2, repeats: int = 0) -> dict:
+    """Lowering and compile time of the jitted reset and step; with `repeats`, the step's run time."""
+    env = envs.make(names, num_envs=num_envs, physics="fast")
+    t0 = time.perf_counter()
+    reset = jax.jit(env.reset).lower(jax.random.PRNGKey(0)).compile()
+    row = {"sets": names, "envs": env.batch_size, "reset_compile_s": round(time.perf_counter() - t0, 1)}
+    state = reset(jax.random.PRNGKey(0))
     actions = jnp.zeros((env.batch_size, env.max_nodes))
     t0 = time.perf_counter()
     lowered = jax.jit(env.step).lower(state, actions)
     t1 = time.perf_counter()
-    lowered.compile()
-    return {
-        "sets": names,
+    step = lowered.compile()
+    row |= {
         "hlo_lines": lowered.as_text().count("\n"),
         "trace_s": round(t1 - t0, 1),
         "compile_s": round(time.perf_counter() - t1, 1),
     }
+    if repeats:
+        state = jax.block_until_ready(step(state, actions))
+        t0 = time.perf_counter()
+        for _ in range(repeats):
+            state = step(state, actions)
+        jax.block_until_ready(state)
+        row["steps_per_s"] = round(env.batch_size * repeats / (time.perf_counter() - t0))
+    return row
 
 
 def _disable(bit):
@@ -87,6 +98,8 @@ def main(argv=None) -> None:
     sub = p.add_subparsers(dest="what", required=True)
     c = sub.add_parser("compile")
     c.add_argument("--sets", nargs="+", default=["centipede_20", "walker++"])
+    c.add_argument("--num-envs", type=int, default=2, help="environments per morphology")
+    c.add_argument("--repeats", type=int, default=0, help="then time this many steps")
     f = sub.add_parser("forward")
     f.add_argument("--model", default="centipede_20")
     f.add_argument("--batch", type=int, default=64)
@@ -96,7 +109,7 @@ def main(argv=None) -> None:
     args = p.parse_args(argv)
     if args.what == "compile":
         for name in args.sets:
-            print(compile_cost([name]), flush=True)
+            print(compile_cost([name], args.num_envs, args.repeats), flush=True)
     elif args.what == "forward":
         for row in forward_cost(args.model, args.batch):
             print(row, flush=True)
