@@ -39,32 +39,29 @@ class Lifted:
     def _over_seeds(self, fn):
         return jax.vmap(fn) if len(self.seeds) > 1 else fn
 
-    def _seed_keys(self):
-        return jnp.stack([jax.random.PRNGKey(s) for s in self.seeds])
-
-    def _init_device(self, keys, device):
+    def _init_device(self, device):
+        keys = jnp.stack([jax.random.PRNGKey(s) for s in self.seeds])
         if len(self.seeds) > 1:
             return jax.vmap(lambda k: self.learner.init(k, device))(keys)
         return self.learner.init(keys[0], device)
 
-    def _init_all(self, keys):
-        if self.devices == 1:
-            return self._init_device(keys, 0)
-        return jax.vmap(lambda d: self._init_device(keys, d))(jnp.arange(self.devices))
-
     def init(self):
-        """The initial state, computed in one jitted call (run eagerly, the environments' reset
-        would dispatch MJX's forward op by op, which takes minutes on a GPU). The seeds' keys are
-        an argument, not constants of the program. Every leaf comes back as its own buffer, so
-        `update` can donate it."""
-        state = jax.jit(self._init_all)(self._seed_keys())
+        """The initial state, every leaf its own buffer: `update` donates its input, and a buffer
+        held twice (an environment's first observation is also its last_obs) cannot be donated."""
+        if self.devices == 1:
+            state = self._init_device(0)
+        else:
+            state = jax.vmap(self._init_device)(jnp.arange(self.devices))
+        state = jax.tree.map(lambda x: jnp.array(x, copy=True), state)
         if self.devices > 1:
             state = jax.device_put(state, NamedSharding(self.mesh, P(DEVICE_AXIS)))
         return state
 
     def abstract(self):
         """Shapes and dtypes of `init()` (for restoring a checkpoint) without computing it."""
-        return jax.eval_shape(self._init_all, self._seed_keys())
+        if self.devices == 1:
+            return jax.eval_shape(self._init_device, 0)
+        return jax.eval_shape(jax.vmap(self._init_device), jnp.arange(self.devices))
 
     def update(self):
         """The jitted update of the whole state; metrics come back with the device axis removed."""
