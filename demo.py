@@ -9,7 +9,7 @@ mean per-step reward of each morphology, and writes both to a CSV file.
 
 from __future__ import annotations
 
-import amorph.xla_flags  # noqa: F401  (first: a CPU flag MJX needs must be set before JAX starts)
+import amorph.xla_flags  # (first: a CPU flag MJX needs must be set before JAX starts)
 
 # isort: split
 import argparse

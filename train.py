@@ -14,7 +14,7 @@ takes them as seeds). Data-parallel over all local devices unless --devices says
 
 from __future__ import annotations
 
-import amorph.xla_flags  # noqa: F401  (first: a CPU flag MJX needs must be set before JAX starts)
+import amorph.xla_flags  # (first: a CPU flag MJX needs must be set before JAX starts)
 
 # isort: split
 import dataclasses  # noqa: E402

@@ -3,6 +3,8 @@
 On a CPU, MJX on deep kinematic trees compiles and runs tens of times slower unless XLA's CPU
 fusion emitters are off. The flag is set only where no CUDA plugin for JAX is installed: XLA
 builds for the GPU may not know it, and an unknown flag in XLA_FLAGS is fatal.
+
+`use_compilation_cache()` points JAX's persistent compilation cache at one shared place.
 """
 
 import importlib.util

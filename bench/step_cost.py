@@ -4,8 +4,9 @@
     python bench/step_cost.py forward --model centipede_20 --batch 64
     python bench/step_cost.py starts --model centipede_20 --draws 64
 
-`compile`: HLO lines and compile seconds of the jitted `MultiMorphEnv.step` (2 envs per
-morphology, physics "fast"), without a compilation cache. `forward`: milliseconds of one vmapped
+`compile`: compile seconds of the jitted `MultiMorphEnv.reset` and `.step` and the step's HLO
+lines (physics "fast", `--num-envs` per morphology, default 2), without a compilation cache;
+`--repeats N` then times N steps. `forward`: milliseconds of one vmapped
 `mjx.forward` under variants of the solver settings (timing only: the variants are not faithful).
 `starts`: the fraction of raw start draws that fail the family's checks (the redraw loop's load).
 """
