@@ -3,12 +3,16 @@
     python bench/step_cost.py compile --sets centipede_20 walker++
     python bench/step_cost.py forward --model centipede_20 --batch 64
     python bench/step_cost.py starts --model centipede_20 --draws 64
+    python bench/step_cost.py solver --model centipede_20 walker_7_main --steps 200
 
 `compile`: compile seconds of the jitted `MultiMorphEnv.reset` and `.step` and the step's HLO
 lines (physics "fast", `--num-envs` per morphology, default 2), without a compilation cache;
 `--repeats N` then times N steps. `forward`: milliseconds of one vmapped
 `mjx.forward` under variants of the solver settings (timing only: the variants are not faithful).
 `starts`: the fraction of raw start draws that fail the family's checks (the redraw loop's load).
+`solver`: in C MuJoCo with the XML's settings, how many Newton iterations each physics step takes,
+and how far cheaper solver settings move qpos in one control step (`settings_drift` of
+env_throughput.py: median and worst over `--steps` control steps of random actions).
 """
 
 from __future__ import annotations
@@ -17,11 +21,14 @@ import amorph.xla_flags  # noqa: F401  (first: a CPU flag MJX needs must be set 
 
 # isort: split
 import argparse  # noqa: E402
+import dataclasses  # noqa: E402
 import time  # noqa: E402
 
 import jax  # noqa: E402
 import jax.numpy as jnp  # noqa: E402
 import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+from env_throughput import settings_drift  # noqa: E402  (bench/ is the script's directory)
 from mujoco import mjx  # noqa: E402
 
 import envs  # noqa: E402
@@ -94,6 +101,38 @@ def start_failures(name: str, draws: int) -> float:
     return float(jnp.mean(check(jax.random.split(jax.random.PRNGKey(0), draws))))
 
 
+@dataclasses.dataclass(frozen=True)
+class _Solver:
+    """Solver settings for `settings_drift` (timing-free): Newton or CG with capped iterations."""
+
+    iterations: int
+    ls_iterations: int
+    cg: bool = False
+
+    def apply(self, mj_model):
+        m = envs.Physics(iterations=self.iterations, ls_iterations=self.ls_iterations).apply(mj_model)
+        if self.cg:
+            m.opt.solver = mujoco.mjtSolver.mjSOL_CG
+        return m
+
+
+_SOLVERS = (_Solver(4, 8), _Solver(3, 6), _Solver(2, 4), _Solver(1, 8), _Solver(8, 8, True), _Solver(16, 8, True))
+
+
+def newton_iterations(name: str, steps: int) -> list[int]:
+    """How many physics steps took 0, 1, 2, ... solver iterations, random actions, XML settings."""
+    morph = envs.load(name)
+    m = morph.mj_model
+    d = mujoco.MjData(m)
+    counts = []
+    for a in np.random.default_rng(0).uniform(-1, 1, (steps, m.nu)):
+        d.ctrl[:] = a
+        for _ in range(envs.FAMILIES[morph.family].frame_skip):
+            mujoco.mj_step(m, d)
+            counts.append(int(d.solver_niter[0]))
+    return np.bincount(counts).tolist()
+
+
 def main(argv=None) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="what", required=True)
@@ -107,6 +146,9 @@ def main(argv=None) -> None:
     s = sub.add_parser("starts")
     s.add_argument("--model", nargs="+", default=["centipede_6", "centipede_12", "centipede_20"])
     s.add_argument("--draws", type=int, default=64)
+    v = sub.add_parser("solver")
+    v.add_argument("--model", nargs="+", default=["centipede_20", "walker_7_main"])
+    v.add_argument("--steps", type=int, default=200)
     args = p.parse_args(argv)
     if args.what == "compile":
         for name in args.sets:
@@ -114,6 +156,12 @@ def main(argv=None) -> None:
     elif args.what == "forward":
         for row in forward_cost(args.model, args.batch):
             print(row, flush=True)
+    elif args.what == "solver":
+        for name in args.model:
+            print({"model": name, "iterations_histogram": newton_iterations(name, args.steps)}, flush=True)
+            for solver in _SOLVERS:
+                drift = settings_drift(name, solver, args.steps)
+                print({"model": name, **dataclasses.asdict(solver), **drift}, flush=True)
     else:
         for name in args.model:
             fraction = start_failures(name, args.draws)
