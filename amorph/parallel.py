@@ -47,7 +47,11 @@ class Lifted:
 
     def init(self):
         """The initial state, every leaf its own buffer: `update` donates its input, and a buffer
-        held twice (an environment's first observation is also its last_obs) cannot be donated."""
+        held twice (an environment's first observation is also its last_obs) cannot be donated.
+
+        It runs eagerly; the learners jit their environment reset, the one costly part. Jitted
+        whole, the orthogonal initialisers' batched QR factorisations (twin critics, seeds) can run
+        two at a time and deadlock XLA:CPU's LAPACK thread pool on a two-core machine."""
         if self.devices == 1:
             state = self._init_device(0)
         else:

@@ -6,7 +6,8 @@
     python bench/step_cost.py solver --model centipede_20 walker_7_main --steps 200
 
 `compile`: compile seconds of the jitted `MultiMorphEnv.reset` and `.step` and the step's HLO
-lines (physics "fast", `--num-envs` per morphology, default 2), without a compilation cache;
+lines (physics "fast", `--num-envs` per morphology, default 2, `--reset-pool` start states), without
+a compilation cache;
 `--repeats N` then times N steps. `forward`: milliseconds of one vmapped
 `mjx.forward` under variants of the solver settings (timing only: the variants are not faithful).
 `starts`: the fraction of raw start draws that fail the family's checks (the redraw loop's load).
@@ -35,12 +36,12 @@ import envs  # noqa: E402
 from envs.batch import PHYSICS  # noqa: E402
 
 
-def compile_cost(names: list[str], num_envs: int = 2, repeats: int = 0) -> dict:
+def compile_cost(names: list[str], num_envs: int = 2, repeats: int = 0, reset_pool: int | None = None) -> dict:
     """Lowering and compile time of the jitted reset and step; with `repeats`, the step's run time."""
-    env = envs.make(names, num_envs=num_envs, physics="fast")
+    env = envs.make(names, num_envs=num_envs, physics="fast", reset_pool=reset_pool)
     t0 = time.perf_counter()
     reset = jax.jit(env.reset).lower(jax.random.PRNGKey(0)).compile()
-    row = {"sets": names, "envs": env.batch_size, "reset_compile_s": round(time.perf_counter() - t0, 1)}
+    row = {"sets": names, "envs": env.batch_size, "reset_pool": env.reset_pool, "reset_compile_s": round(time.perf_counter() - t0, 1)}
     state = reset(jax.random.PRNGKey(0))
     actions = jnp.zeros((env.batch_size, env.max_nodes))
     t0 = time.perf_counter()
@@ -140,6 +141,7 @@ def main(argv=None) -> None:
     c.add_argument("--sets", nargs="+", default=["centipede_20", "walker++"])
     c.add_argument("--num-envs", type=int, default=2, help="environments per morphology")
     c.add_argument("--repeats", type=int, default=0, help="then time this many steps")
+    c.add_argument("--reset-pool", type=int, default=None, help="start pool per morphology (0: fresh draws)")
     f = sub.add_parser("forward")
     f.add_argument("--model", default="centipede_20")
     f.add_argument("--batch", type=int, default=64)
@@ -152,7 +154,7 @@ def main(argv=None) -> None:
     args = p.parse_args(argv)
     if args.what == "compile":
         for name in args.sets:
-            print(compile_cost([name], args.num_envs, args.repeats), flush=True)
+            print(compile_cost([name], args.num_envs, args.repeats, args.reset_pool), flush=True)
     elif args.what == "forward":
         for row in forward_cost(args.model, args.batch):
             print(row, flush=True)

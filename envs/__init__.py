@@ -38,12 +38,15 @@ def make(
     physics: str | Physics = "original",
     max_nodes: int | None = None,
     frame_skip: int | None = None,
+    reset_pool: int | None = None,
 ) -> MultiMorphEnv:
     """One batch over the named morphologies (registered names, benchmark names, XML paths).
 
     features: "auto" (each family's default scheme if the batch agrees, else "general"), or one
     of envs.SCHEMES. physics: a name in envs.PHYSICS or a Physics. max_nodes pads beyond the
-    largest robot. frame_skip overrides every family's own.
+    largest robot. frame_skip overrides every family's own. reset_pool: start states drawn per
+    morphology at reset, from which auto-reset picks (default max(num_envs, 64)); 0 draws a fresh
+    start state inside every step (a larger, slower step; see envs/batch.py).
     """
     if num_envs < 1:
         raise ValueError(f"num_envs must be >= 1, got {num_envs}")
@@ -71,4 +74,5 @@ def make(
         physics=physics,
         max_nodes=max_nodes,
         frame_skip=frame_skip,
+        reset_pool=reset_pool,
     )

@@ -5,10 +5,15 @@ Loop nesting of `MultiMorphEnv.step` (one jitted function):
     vmap over its E environments:
       frame_skip physics steps (envs/integrate.py) -> fresh kinematics -> reward terms,
       termination, node features
-      a fresh random start state (refreshed with the stepped one as a pair), kept where the
-      episode ended (auto-reset)
+      where the episode ended (auto-reset): a start state, either one of the morphology's pool of
+      start states drawn at `reset` (the default), or a fresh draw (reset_pool=0)
   concatenate the K blocks -> nodes [K*E, N, F], reward [K*E], ...
 Rows k*E .. (k+1)*E - 1 of every array belong to morphology k.
+
+Why a pool: a fresh draw puts the redraw loop (kinematics until SPEC's start checks pass) and a
+second refresh (forward with the constraint solver) into every step, which doubles the compiled
+step and, for centipede_20 (a third of the draws pass), runs some 20 rounds of kinematics per step.
+The pool holds `reset_pool` draws of the same distribution per morphology (with replacement).
 """
 
 from __future__ import annotations
@@ -28,6 +33,7 @@ from envs.families import FAMILIES, Family, StepInfo
 from envs.morphology import Morphology
 
 _MAX_RESET_TRIES = 64
+DEFAULT_POOL = 64  # the smallest default start pool per morphology
 
 
 @struct.dataclass
@@ -156,13 +162,21 @@ class _Robot:
         """frame_skip physics steps under `action` [nu] in [-1, 1]; kinematics not refreshed."""
         return integrate.physics_steps(self.model, d.replace(ctrl=action), self.frame_skip, self.integrate)
 
+    def advance_refreshed(self, d: mjx.Data, action: jax.Array) -> mjx.Data:
+        """`refresh(advance(d, action))`; where the refresh is a forward after RK4 steps, that
+        forward is the steps' own closing evaluation (one forward in the compiled graph)."""
+        if not (self.needs_cfrc and self.integrate is not None):
+            return self.refresh(self.advance(d, action))
+        d = integrate.rk4_steps_forwarded(self.model, d.replace(ctrl=action), self.frame_skip, self.integrate)
+        return mjx.rne_postconstraint(self.model, d)
+
     def _outcome(self, d: mjx.Data, after: mjx.Data, action: jax.Array):
         info = StepInfo(d, after, action, self.dt, self.consts)
         return after, self.observe(after), self.family.reward(info), self.family.terminated(info)
 
     def step(self, d: mjx.Data, action: jax.Array):
         """One control step of one environment: (data, nodes, reward terms, terminated)."""
-        return self._outcome(d, self.refresh(self.advance(d, action)), action)
+        return self._outcome(d, self.advance_refreshed(d, action), action)
 
     def step_and_start(self, d: mjx.Data, action: jax.Array, key):
         """`step` plus a fresh start state for auto-reset: (step's outputs, start data, its nodes).
@@ -198,12 +212,17 @@ class MultiMorphEnv(Env):
         physics: Physics = PHYSICS["original"],
         max_nodes: int | None = None,
         frame_skip: int | None = None,
+        reset_pool: int | None = None,
     ):
+        if reset_pool is not None and reset_pool < 0:
+            raise ValueError(f"reset_pool must be >= 0 (0: a fresh start state at every reset), got {reset_pool}")
         n_max = max(m.num_nodes for m in morphs)
         if max_nodes is not None and max_nodes < n_max:
             raise ValueError(f"max_nodes={max_nodes} is smaller than the largest robot ({n_max} nodes)")
         self.morphologies = list(morphs)
         self.num_envs = num_envs
+        # Start states per morphology for auto-reset; 0 draws a fresh one inside every step.
+        self.reset_pool = max(num_envs, DEFAULT_POOL) if reset_pool is None else reset_pool
         self.scheme = scheme
         self.episode_length = episode_length
         self.max_nodes = max_nodes or n_max
@@ -248,17 +267,24 @@ class MultiMorphEnv(Env):
         )
 
     def reset(self, rng: jax.Array) -> State:
-        keys = jax.random.split(rng, self.batch_size + 1)
-        env_keys, state_keys = keys[1:], jax.random.split(keys[0], self.batch_size)
-        datas, blocks = [], []
+        """Fresh start states; with a pool, also the pool (its first E entries start the batch)."""
+        k_envs, k_pool, k_info = jax.random.split(rng, 3)
+        env_keys = jax.random.split(k_envs, self.batch_size)
+        datas, blocks, pools = [], [], []
         for k, robot in enumerate(self.robots):
-            d, nodes = jax.vmap(robot.reset)(env_keys[k * self.num_envs : (k + 1) * self.num_envs])
+            if self.reset_pool:
+                pool_keys = jax.random.split(jax.random.fold_in(k_pool, k), max(self.reset_pool, self.num_envs))
+                pool = jax.vmap(robot.reset)(pool_keys)
+                d, nodes = jax.tree.map(lambda x: x[: self.num_envs], pool)
+                pools.append(jax.tree.map(lambda x: x[: self.reset_pool], pool))
+            else:
+                d, nodes = jax.vmap(robot.reset)(env_keys[k * self.num_envs : (k + 1) * self.num_envs])
             datas.append(d)
             blocks.append(nodes)
         obs = self._obs(blocks)
         zeros = jnp.zeros(self.batch_size, jnp.float32)
         info = {
-            "rng": state_keys,
+            "rng": jax.random.split(k_info, self.batch_size),
             "steps": jnp.zeros(self.batch_size, jnp.int32),
             "truncation": zeros,
             "return": zeros,
@@ -266,8 +292,20 @@ class MultiMorphEnv(Env):
             "final_length": jnp.zeros(self.batch_size, jnp.int32),
             "last_obs": obs.nodes,
         }
+        if self.reset_pool:
+            info["start_pool"] = tuple(pools)  # per morphology: (data [P, ...], nodes [P, n, F])
         metrics = {name: zeros for name in self.term_names}
         return State(tuple(datas), obs, zeros, zeros, metrics, info)
+
+    def _stepped_and_start(self, k: int, state: State, ctrl: jax.Array, keys: jax.Array):
+        """Morphology k's stepped environments and the start states that replace ended ones."""
+        robot = self.robots[k]
+        if not self.reset_pool:
+            return jax.vmap(robot.step_and_start)(state.pipeline_state[k], ctrl, keys)
+        stepped = jax.vmap(robot.step)(state.pipeline_state[k], ctrl)
+        pick = jax.vmap(lambda key: jax.random.randint(key, (), 0, self.reset_pool))(keys)
+        d_start, nodes_start = jax.tree.map(lambda x: x[pick], state.info["start_pool"][k])
+        return stepped, d_start, nodes_start
 
     def step(self, state: State, action: jax.Array) -> State:
         """action [B, N] in [-1, 1]; values on padded nodes (and on the root) are ignored."""
@@ -280,8 +318,7 @@ class MultiMorphEnv(Env):
         for k, robot in enumerate(self.robots):
             rows = slice(k * self.num_envs, (k + 1) * self.num_envs)
             ctrl = action[rows][:, robot.actuator_node]
-            step = jax.vmap(robot.step_and_start)
-            (d, nodes, terms, term), d_reset, nodes_reset = step(state.pipeline_state[k], ctrl, reset_keys[rows])
+            (d, nodes, terms, term), d_reset, nodes_reset = self._stepped_and_start(k, state, ctrl, reset_keys[rows])
             done = term | (steps[rows] >= self.episode_length)
             datas.append(jax.tree.map(lambda a, b, done=done: _where_rows(done, a, b), d_reset, d))
             blocks.append(_where_rows(done, nodes_reset, nodes))
@@ -296,6 +333,7 @@ class MultiMorphEnv(Env):
         truncated = done & ~jnp.concatenate(terminated)
         ret = state.info["return"] + reward
         info = {
+            **state.info,
             "rng": next_rng,
             "steps": jnp.where(done, 0, steps),
             "truncation": truncated.astype(jnp.float32),

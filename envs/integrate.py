@@ -12,6 +12,10 @@ acceleration for the next one, as MJX does.
 `physics_steps(model, d, n, integrate)` runs n physics steps: this RK4 step where `integrate` is
 given (RK4 models without activation states, see `uses_rk4_step`), `mjx.step` otherwise (Euler is
 already one forward per step).
+
+`rk4_steps_forwarded(model, d, n, integrate)` is `mjx.forward` of n RK4 steps' result, as one scan
+of 4n + 1 forward evaluations: the closing forward (what an observation needing constraint forces
+refreshes with) is stage 0 of a next step, so the compiled graph still holds one forward.
 """
 
 from __future__ import annotations
@@ -109,3 +113,34 @@ def physics_steps(model: mjx.Model, d: mjx.Data, n: int, integrate: PositionInte
     else:
         one = lambda _, x: rk4_step(model, x, integrate)  # noqa: E731
     return jax.lax.fori_loop(0, n, one, d)
+
+
+def rk4_steps_forwarded(model: mjx.Model, d: mjx.Data, n: int, integrate: PositionIntegrator) -> mjx.Data:
+    """`mjx.forward(model, physics_steps(model, d, n, integrate))` with one forward compiled.
+
+    Evaluation j (0 .. 4n) is stage j % 4 of step j // 4; each stage-0 evaluation after the first
+    first closes the previous step (qpos, qvel, time, warm start) as `rk4_step` ends one."""
+    dt = model.opt.timestep
+
+    def evaluation(carry, j):
+        qpos0, qvel0, t0, warm, prev_vel, prev_acc, vel_sum, acc_sum, d = carry
+        stage = j % 4
+        close = (stage == 0) & (j > 0)  # a step just ended
+        qpos0 = jnp.where(close, integrate(qpos0, vel_sum, dt), qpos0)
+        qvel0 = jnp.where(close, qvel0 + dt * acc_sum, qvel0)
+        warm = jnp.where(close, d.qacc, warm)
+        t0 = jnp.where(close, t0 + dt, t0)
+        vel_sum, acc_sum = (jnp.where(close, 0.0, x) for x in (vel_sum, acc_sum))
+        a, b = jnp.asarray(_A)[stage], jnp.asarray(_B)[stage]
+        d = d.replace(
+            qpos=integrate(qpos0, a * prev_vel, dt),
+            qvel=qvel0 + a * dt * prev_acc,
+            time=t0 + a * dt,
+            qacc_warmstart=warm,
+        )
+        d = mjx.forward(model, d)
+        return (qpos0, qvel0, t0, warm, d.qvel, d.qacc, vel_sum + b * d.qvel, acc_sum + b * d.qacc, d), None
+
+    zeros = jnp.zeros_like(d.qvel)
+    carry = (d.qpos, d.qvel, d.time, d.qacc_warmstart, zeros, zeros, zeros, zeros, d)
+    return jax.lax.scan(evaluation, carry, jnp.arange(4 * n + 1))[0][-1]

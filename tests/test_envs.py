@@ -92,6 +92,20 @@ def test_mjx_centipede_steps_match_c_mujoco():
     assert np.median(errors) < 1e-4 and max(errors) < 2e-2, errors
 
 
+def test_fused_refresh_equals_steps_then_forward():
+    """The centipede's step ends with its refresh forward inside the RK4 scan; it must equal
+    RK4 steps followed by a separate forward and post-constraint RNE."""
+    env = cached_env(["centipede_4"], num_envs=1)
+    robot = env.robots[0]
+    d, _ = jax.jit(robot.reset)(jax.random.PRNGKey(3))
+    fused, apart = jax.jit(robot.advance_refreshed), jax.jit(lambda d, a: robot.refresh(robot.advance(d, a)))
+    for a in np.random.default_rng(1).uniform(-1, 1, (3, robot.model.nu)).astype(np.float32):
+        one, two = fused(d, jnp.asarray(a)), apart(d, jnp.asarray(a))
+        for field in ("qpos", "qvel", "qacc_warmstart", "time", "xpos", "cvel", "cfrc_ext"):
+            np.testing.assert_allclose(getattr(one, field), getattr(two, field), rtol=1e-4, atol=1e-4, err_msg=field)
+        d = two
+
+
 def test_mixed_batch_shapes_padding_and_graph(user_xml):
     env = cached_env(["walker_2_main", "cheetah_2_back", str(user_xml)], num_envs=2)
     reset, step = jitted(env)
@@ -220,8 +234,9 @@ def test_smp_features_against_c_mujoco_and_compat_mode():
     np.testing.assert_allclose(compat[1:, 0], c.xpos[robot.idx.body[1:], 0], atol=1e-5)
 
 
-def test_truncation_and_fresh_random_resets():
-    env = cached_env(["cheetah_2_back"], num_envs=2, episode_length=3)
+@pytest.mark.parametrize("reset_pool", [None, 0], ids=["pool", "fresh"])
+def test_truncation_and_fresh_random_resets(reset_pool):
+    env = cached_env(["cheetah_2_back"], num_envs=2, episode_length=3, reset_pool=reset_pool)
     reset, step = jitted(env)
     state = reset(jax.random.PRNGKey(0))
     starts = [np.asarray(state.obs.nodes)]
@@ -237,6 +252,13 @@ def test_truncation_and_fresh_random_resets():
             assert not np.allclose(state.info["last_obs"], state.obs.nodes)
     assert not np.allclose(starts[0][0], starts[0][1])  # environments differ
     assert not np.allclose(starts[1], starts[2])  # every episode starts from a new random state
+    if reset_pool is None:  # the starts are draws from the pool made at reset
+        pool = np.asarray(state.info["start_pool"][0][1])
+        assert pool.shape[0] == envs.batch.DEFAULT_POOL
+        for start in np.concatenate(starts[1:]):
+            assert np.abs(pool - start[: pool.shape[1]]).max(axis=(1, 2)).min() == 0.0
+    else:
+        assert "start_pool" not in state.info
 
 
 def test_centipede_starts_are_redrawn_until_healthy():
@@ -258,6 +280,8 @@ def test_centipede_starts_are_redrawn_until_healthy():
 def test_bad_input_errors(tmp_path):
     with pytest.raises(KeyError, match="unknown morphology 'walker_9_main'"):
         envs.make(["walker_9_main"])
+    with pytest.raises(ValueError, match="reset_pool must be >= 0"):
+        envs.make(["hopper_3"], reset_pool=-1)
     bad = tmp_path / "broken.xml"
     bad.write_text("<mujoco><worldbody><body></mujoco>")
     with pytest.raises(envs.MorphologyError, match="broken.xml: MuJoCo cannot load"):

@@ -197,7 +197,7 @@ class PPO:
         folded with the device index."""
         k_pi, k_v = jax.random.split(key)
         k_env, k_run = jax.random.split(jax.random.fold_in(key, device))
-        env_state = self.env.reset(k_env)
+        env_state = jax.jit(self.env.reset)(k_env)  # jitted even when init runs eagerly (see Lifted.init)
         obs = env_state.obs
         params = {
             "policy": self.policy.init(k_pi, obs),
