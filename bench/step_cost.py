@@ -41,7 +41,12 @@ def compile_cost(names: list[str], num_envs: int = 2, repeats: int = 0, reset_po
     env = envs.make(names, num_envs=num_envs, physics="fast", reset_pool=reset_pool)
     t0 = time.perf_counter()
     reset = jax.jit(env.reset).lower(jax.random.PRNGKey(0)).compile()
-    row = {"sets": names, "envs": env.batch_size, "reset_pool": env.reset_pool, "reset_compile_s": round(time.perf_counter() - t0, 1)}
+    row = {
+        "sets": names,
+        "envs": env.batch_size,
+        "reset_pool": env.reset_pool,
+        "reset_compile_s": round(time.perf_counter() - t0, 1),
+    }
     state = reset(jax.random.PRNGKey(0))
     actions = jnp.zeros((env.batch_size, env.max_nodes))
     t0 = time.perf_counter()
