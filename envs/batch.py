@@ -163,12 +163,13 @@ class _Robot:
         return integrate.physics_steps(self.model, d.replace(ctrl=action), self.frame_skip, self.integrate)
 
     def advance_refreshed(self, d: mjx.Data, action: jax.Array) -> mjx.Data:
-        """`refresh(advance(d, action))`; where the refresh is a forward after RK4 steps, that
-        forward is the steps' own closing evaluation (one forward in the compiled graph)."""
-        if not (self.needs_cfrc and self.integrate is not None):
+        """`refresh(advance(d, action))`. After RK4 steps the refresh is the steps' own closing
+        forward evaluation (one forward in the compiled graph, instead of a forward and a separate
+        kinematics pass): the same kinematics, plus the accelerations at the new state."""
+        if self.integrate is None:
             return self.refresh(self.advance(d, action))
         d = integrate.rk4_steps_forwarded(self.model, d.replace(ctrl=action), self.frame_skip, self.integrate)
-        return mjx.rne_postconstraint(self.model, d)
+        return mjx.rne_postconstraint(self.model, d) if self.needs_cfrc else d
 
     def _outcome(self, d: mjx.Data, after: mjx.Data, action: jax.Array):
         info = StepInfo(d, after, action, self.dt, self.consts)

@@ -14,8 +14,8 @@ given (RK4 models without activation states, see `uses_rk4_step`), `mjx.step` ot
 already one forward per step).
 
 `rk4_steps_forwarded(model, d, n, integrate)` is `mjx.forward` of n RK4 steps' result, as one scan
-of 4n + 1 forward evaluations: the closing forward (what an observation needing constraint forces
-refreshes with) is stage 0 of a next step, so the compiled graph still holds one forward.
+of 4n + 1 forward evaluations: the closing forward (the refresh the observation and reward read)
+is stage 0 of a next step, so the compiled graph still holds one forward.
 """
 
 from __future__ import annotations

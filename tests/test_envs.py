@@ -92,16 +92,19 @@ def test_mjx_centipede_steps_match_c_mujoco():
     assert np.median(errors) < 1e-4 and max(errors) < 2e-2, errors
 
 
-def test_fused_refresh_equals_steps_then_forward():
-    """The centipede's step ends with its refresh forward inside the RK4 scan; it must equal
-    RK4 steps followed by a separate forward and post-constraint RNE."""
-    env = cached_env(["centipede_4"], num_envs=1)
+@pytest.mark.parametrize("name", ["centipede_4", "walker_2_main"])
+def test_fused_refresh_equals_steps_then_refresh(name):
+    """An RK4 step ends with its refresh inside the RK4 scan (a closing forward); it must equal
+    RK4 steps followed by the separate refresh (the centipede's: forward and post-constraint RNE;
+    the walker's: kinematics)."""
+    env = cached_env([name], num_envs=1)
     robot = env.robots[0]
     d, _ = jax.jit(robot.reset)(jax.random.PRNGKey(3))
     fused, apart = jax.jit(robot.advance_refreshed), jax.jit(lambda d, a: robot.refresh(robot.advance(d, a)))
+    fields = ["qpos", "qvel", "qacc_warmstart", "time", "xpos", "xquat", "cvel", "subtree_com"]
     for a in np.random.default_rng(1).uniform(-1, 1, (3, robot.model.nu)).astype(np.float32):
         one, two = fused(d, jnp.asarray(a)), apart(d, jnp.asarray(a))
-        for field in ("qpos", "qvel", "qacc_warmstart", "time", "xpos", "cvel", "cfrc_ext"):
+        for field in fields + ["cfrc_ext"] * robot.needs_cfrc:
             np.testing.assert_allclose(getattr(one, field), getattr(two, field), rtol=1e-4, atol=1e-4, err_msg=field)
         d = two
 
