@@ -276,3 +276,8 @@ def test_nervenet_one_propagation_step_against_numpy():
         hidden = np.tanh(dense(p["decoder"]["Dense_0"], h_r))
         out[r] = dense(p["decoder"]["Dense_1"], hidden)
     np.testing.assert_allclose(got[0], out, atol=1e-5)
+    # The typed GRU told the batch's type rows gives the same output, per row and per type.
+    for rows in [(tuple(types[0]),), (tuple(types[0]), (1, 1, 2, 2)), (tuple(types[0]), (0, 1, 2, 1), (2, 2, 1, 0))]:
+        known = NerveNet(steps=1, hidden=4, type_rows=rows)
+        sub = known.apply(params, jnp.asarray(x), jnp.asarray(mask), jnp.asarray(adj), jnp.asarray(types))
+        np.testing.assert_allclose(np.asarray(sub)[0], out, atol=1e-5)

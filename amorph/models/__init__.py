@@ -96,6 +96,7 @@ class _Body(nn.Module):
     max_nodes: int
     sweeps: int
     out: int = 1
+    types: tuple[tuple[int, ...], ...] = ()  # the batch's distinct node-type rows (NerveNet's typed GRU)
 
     @nn.compact
     def __call__(self, nodes, mask, graph: Graph):
@@ -106,7 +107,8 @@ class _Body(nn.Module):
             y = MLP((64, 64, self.max_nodes * self.out), final_act=False, name="mlp")(flat)
             return y.reshape(nodes.shape[0], self.max_nodes, self.out) * mask[..., None], None
         if c.kind in ("nervenet", "snowflake"):
-            return NerveNet(c.steps, c.hidden, self.out, name="net")(nodes, mask, graph.adjacency, graph.types), None
+            net = NerveNet(c.steps, c.hidden, self.out, type_rows=self.types, name="net")
+            return net(nodes, mask, graph.adjacency, graph.types), None
         if c.kind == "transformer":
             attend = graph.adjacency if c.topology != "none" else None
             return Transformer(d_model=c.d_model, out=self.out, name="net")(nodes, mask, attend)
@@ -119,10 +121,11 @@ class _PolicyModule(nn.Module):
     config: PolicyConfig
     max_nodes: int
     sweeps: int
+    types: tuple[tuple[int, ...], ...] = ()
 
     @nn.compact
     def __call__(self, nodes, mask, graph: Graph):
-        y, attention = _Body(self.config, self.max_nodes, self.sweeps, name="body")(nodes, mask, graph)
+        y, attention = _Body(self.config, self.max_nodes, self.sweeps, types=self.types, name="body")(nodes, mask, graph)
         mean = y[..., 0]
         if self.config.squashed:
             mean = jnp.tanh(mean)
@@ -169,9 +172,14 @@ def _sweeps(spec: GraphSpec) -> int:
     return _tree_depth(spec.parents) if spec.parents is not None else spec.max_nodes
 
 
+def _types(spec: GraphSpec) -> tuple[tuple[int, ...], ...]:
+    """The batch's distinct rows of node types (static: they select the typed GRU's work)."""
+    return tuple(sorted({tuple(int(t) for t in row) for row in spec.node_types}))
+
+
 def make_policy(config: PolicyConfig, spec: GraphSpec) -> Policy:
     children = spec.children(config.max_children) if config.kind == "smp" else None
-    return Policy(config, spec, _PolicyModule(config, spec.max_nodes, _sweeps(spec)), children)
+    return Policy(config, spec, _PolicyModule(config, spec.max_nodes, _sweeps(spec), _types(spec)), children)
 
 
 def frozen_optimizer(optimizer: optax.GradientTransformation, params, frozen: tuple[str, ...]):
@@ -192,6 +200,7 @@ class _QModule(nn.Module):
     config: PolicyConfig
     max_nodes: int
     sweeps: int
+    types: tuple[tuple[int, ...], ...] = ()
     ensemble: int = 2
 
     @nn.compact
@@ -200,7 +209,7 @@ class _QModule(nn.Module):
         ens = nn.vmap(
             _Body, variable_axes={"params": 0}, split_rngs={"params": True}, in_axes=None, axis_size=self.ensemble
         )
-        q_nodes, _ = ens(self.config, self.max_nodes, self.sweeps, name="q")(x, mask, graph)
+        q_nodes, _ = ens(self.config, self.max_nodes, self.sweeps, types=self.types, name="q")(x, mask, graph)
         q_nodes = q_nodes[..., 0]  # [ensemble, B, N]
         if self.config.kind == "smp":
             return (q_nodes * mask).sum(-1), q_nodes  # SMP sums per-limb values
@@ -213,20 +222,21 @@ class GraphValue(nn.Module):
     config: PolicyConfig
     max_nodes: int
     sweeps: int
+    types: tuple[tuple[int, ...], ...] = ()
 
     @nn.compact
     def __call__(self, nodes, mask, graph: Graph):
-        y, _ = _Body(self.config, self.max_nodes, self.sweeps, name="body")(nodes, mask, graph)
+        y, _ = _Body(self.config, self.max_nodes, self.sweeps, types=self.types, name="body")(nodes, mask, graph)
         return masked_mean(y[..., 0], mask)
 
 
 def make_graph_value(config: PolicyConfig, spec: GraphSpec) -> GraphValue:
     """Value [B] from the same kind of network as the policy (apply(params, nodes, mask, graph))."""
-    return GraphValue(config, spec.max_nodes, _sweeps(spec))
+    return GraphValue(config, spec.max_nodes, _sweeps(spec), _types(spec))
 
 
 def make_q(config: PolicyConfig, spec: GraphSpec):
     """Twin per-node Q: returns (module, graph_fn); apply(params, nodes, mask, graph, action) ->
     (q [2, B], q_nodes [2, B, N])."""
     policy = make_policy(config, spec)  # for its graph gathering (and SMP's child checks)
-    return _QModule(config, spec.max_nodes, _sweeps(spec)), policy.graph
+    return _QModule(config, spec.max_nodes, _sweeps(spec), _types(spec)), policy.graph

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 from flax import linen as nn
 
 from amorph.models.common import MLP, NUM_NODE_TYPES, bias, ortho
@@ -31,23 +32,37 @@ def aggregate_mean(messages: jax.Array, adjacency: jax.Array, mask: jax.Array) -
 
 
 class TypedGRU(nn.Module):
-    """A GRU cell whose weights depend on the node type: [B, N, H] inputs and state."""
+    """A GRU cell whose weights depend on the node type: [B, N, H] inputs and state.
+
+    `type_rows` holds the batch's distinct rows of node types (one per morphology shape, known on
+    the host; empty: unknown). The gate weights are applied one of two exact ways, whichever does
+    less work: per distinct row (each node position with its own type's weights, one batched
+    matmul per row, kept on the rows that match), or per type present (every node under that
+    type's weights, kept where the node has it). Without rows, every one of the 11 types."""
 
     hidden: int
     num_types: int = NUM_NODE_TYPES
+    type_rows: tuple[tuple[int, ...], ...] = ()
 
     @nn.compact
     def __call__(self, inputs, state, types):
-        one_hot = jax.nn.one_hot(types, self.num_types, dtype=inputs.dtype)  # [B, N, T]
         h = self.hidden
+        rows = [np.asarray(row, np.int32) for row in self.type_rows]
+        present = sorted({int(t) for row in rows for t in row}) if rows else range(self.num_types)
 
         def gates(name, x):
-            """Gate pre-activations of every type's weights, then each node's own type."""
+            """Gate pre-activations under each node's own type's weights."""
             shape = (self.num_types, x.shape[-1], 3 * h)
             w = self.param(name, lambda k, s: jax.vmap(lambda kk: ortho()(kk, s[1:]))(jax.random.split(k, s[0])), shape)
-            return jnp.einsum("bnto,bnt->bno", jnp.einsum("bni,tio->bnto", x, w), one_hot)
+            if rows and len(rows) < len(present):
+                per_row = [jnp.einsum("bni,nio->bno", x, w[row]) for row in rows]
+                if len(rows) == 1:
+                    return per_row[0]
+                hits = [jnp.all(types == row, -1)[:, None, None].astype(x.dtype) for row in rows]
+                return sum(hit * y for hit, y in zip(hits, per_row, strict=True))
+            return sum((types == t)[..., None].astype(x.dtype) * (x @ w[t]) for t in present)
 
-        b = jnp.einsum("bnt,to->bno", one_hot, self.param("bias", bias(), (self.num_types, 3 * h)))
+        b = jnp.take(self.param("bias", bias(), (self.num_types, 3 * h)), types, axis=0)
         gi = gates("input_kernel", inputs) + b
         gh = gates("hidden_kernel", state)
         r = jax.nn.sigmoid(gi[..., :h] + gh[..., :h])
@@ -63,6 +78,7 @@ class NerveNet(nn.Module):
     hidden: int = 64
     out: int = 1
     decoder_gain: float = 1.0
+    type_rows: tuple[tuple[int, ...], ...] = ()  # the batch's distinct node-type rows (TypedGRU)
 
     @nn.compact
     def __call__(self, nodes, mask, adjacency, types):
@@ -70,7 +86,7 @@ class NerveNet(nn.Module):
         emb = nn.Embed(NUM_NODE_TYPES, self.hidden - self.hidden // 2, name="embedding")(types)
         h = jnp.concatenate([enc, emb], -1) * mask[..., None]
         messages = MLP((self.hidden, self.hidden, self.hidden), name="messages")
-        gru = TypedGRU(self.hidden, name="updater")
+        gru = TypedGRU(self.hidden, type_rows=self.type_rows, name="updater")
         for _ in range(self.steps):
             agg = aggregate_mean(messages(h), adjacency, mask)
             h = gru(agg, h, types) * mask[..., None]
