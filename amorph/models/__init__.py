@@ -125,7 +125,8 @@ class _PolicyModule(nn.Module):
 
     @nn.compact
     def __call__(self, nodes, mask, graph: Graph):
-        y, attention = _Body(self.config, self.max_nodes, self.sweeps, types=self.types, name="body")(nodes, mask, graph)
+        body = _Body(self.config, self.max_nodes, self.sweeps, types=self.types, name="body")
+        y, attention = body(nodes, mask, graph)
         mean = y[..., 0]
         if self.config.squashed:
             mean = jnp.tanh(mean)
