@@ -45,6 +45,7 @@ def build(config: config_lib.Config, devices: int = 1):
         split=config.split,
         physics=config.physics,
         episode_length=config.episode_length,
+        reset_pool=config.reset_pool,
     )
     policy = make_policy(config.policy, GraphSpec.from_env(env, config.policy.topology))
     frozen = config.policy.frozen if config.policy.kind == "snowflake" else ()

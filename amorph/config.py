@@ -28,6 +28,7 @@ class Config:
     devices: int = 0  # data-parallel over this many local devices (0: all of them)
     physics: str = "original"  # envs.PHYSICS preset
     episode_length: int = 1000  # control steps before truncation
+    reset_pool: int | None = None  # start states per morphology for auto-reset (None: max(envs, 64); 0: fresh)
     checkpoint_every: int = 10  # updates between checkpoints (and at the end)
     policy: PolicyConfig = PolicyConfig()
     ppo: PPOConfig = PPOConfig()
@@ -40,6 +41,8 @@ class Config:
             raise ValueError(f"split must be train or test, got {self.split!r}")
         if self.algo not in ("ppo", "td3"):
             raise ValueError(f"algo must be 'ppo' or 'td3', got {self.algo!r}")
+        if self.reset_pool is not None and self.reset_pool < 0:
+            raise ValueError(f"reset_pool must be >= 0 (0: a fresh start state at every reset), got {self.reset_pool}")
         if self.checkpoint_every < 1:
             raise ValueError(f"checkpoint_every must be >= 1, got {self.checkpoint_every}")
         if self.seeds < 1 or self.devices < 0:

@@ -81,6 +81,9 @@ def test_config_errors_name_the_field():
         from_args(parser("t").parse_args(["--ppo.lr", "fast"]))
     with pytest.raises(ValueError, match="policy.kind"):
         from_args(parser("t").parse_args(["--policy.kind", "gnn"]))
+    with pytest.raises(ValueError, match="reset_pool"):
+        from_args(parser("t").parse_args(["--reset_pool", "-2"]))
+    assert from_args(parser("t").parse_args(["--reset_pool", "0"])).reset_pool == 0
     config = from_args(parser("t").parse_args(["--ppo.lr", "1e-4", "--morphologies", "walker_2_main,hopper_3"]))
     assert config.ppo.lr == 1e-4 and config.morphologies == ("walker_2_main", "hopper_3")
     assert Config.from_json(config.to_json()) == config
