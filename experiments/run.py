@@ -10,7 +10,9 @@ it, run right after training on the same machine (checkpoints of thousands of en
 in experiments/runs/, which git ignores). Raw results land in experiments/results/EXP/JOB/:
 progress CSVs per seed, eval.json files and meta.json (command, card, date, wall time, steps and
 whether the run reached its planned steps). A job that already finished is skipped; one that ran
-out of the budget keeps what it logged and is marked partial, so every session adds results.
+out of the budget keeps what it logged and is marked partial, so every session adds results. A
+partial job whose run folder is still there (a later call on the same machine) resumes from its
+last checkpoint (every CHECKPOINT_EVERY updates); its wall time adds up over the calls.
 
 `--scale smoke` shrinks every job to a few updates on a handful of environments and writes to
 experiments/results-smoke/ (a check of the pipeline, never a result).
@@ -31,6 +33,7 @@ import time
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 SEEDS = 3
+CHECKPOINT_EVERY = 20  # updates; a job stopped by the budget resumes from its last checkpoint
 CENTIPEDES = (6, 8, 12, 20)
 TRANSFER = (6, 8, 10, 12, 14, 18, 20)  # zero-shot sizes of figure 5.8
 
@@ -113,7 +116,23 @@ def command(job: Job, run_dir: pathlib.Path, total_steps: int, scale: str) -> li
     cmd = [sys.executable, "train.py", *job.args, "--seeds", str(SEEDS), "--total_steps", str(total_steps)]
     if scale == "smoke":
         cmd += list(_SMOKE[job.algo][0])
-    return cmd + ["--checkpoint_every", "1000000", "--run-dir", str(run_dir)]
+    return cmd + ["--checkpoint_every", str(CHECKPOINT_EVERY), "--run-dir", str(run_dir)]
+
+
+def resumable(job: Job, run_dir: pathlib.Path, total_steps: int, scale: str) -> bool:
+    """Whether `run_dir` holds a checkpoint of exactly this job's configuration (a run stopped by
+    the budget on this machine), so that the job continues from it instead of starting over."""
+    if not (run_dir / "config.json").is_file():
+        return False
+    from amorph import checkpoint, config  # noqa: PLC0415  (imports JAX: only when needed)
+
+    argv = command(job, run_dir, total_steps, scale)[2:]
+    wanted = config.from_args(config.parser("run").parse_args(argv))
+    try:
+        saved = checkpoint.read_config(run_dir)
+    except (OSError, ValueError):
+        return False
+    return saved == wanted and checkpoint.manager(run_dir).latest_step() is not None
 
 
 def _device() -> str:
@@ -136,8 +155,17 @@ def run_job(exp: str, job: Job, args) -> dict:
     run_dir = ROOT / "experiments/runs" / args.scale / exp / job.name
     steps = args.total_steps or (job.total_steps if args.scale == "full" else _SMOKE[job.algo][1])
     cmd = command(job, run_dir, steps, args.scale)
-    if run_dir.exists():
-        shutil.rmtree(run_dir)  # a run is finished in one go (resuming across machines is not possible)
+    # Checkpoints of thousands of environments stay on the machine that trains: a job stopped by
+    # the budget continues on the same machine (a later call); anywhere else it starts over.
+    before = json.loads((results / "meta.json").read_text()) if (results / "meta.json").exists() else {}
+    resumed = before.get("status") != "finished" and resumable(job, run_dir, steps, args.scale)
+    if resumed:
+        cmd = [sys.executable, "train.py", "--resume", str(run_dir)]
+        earlier_wall = float(before.get("train_wall_s", 0.0))
+    else:
+        if run_dir.exists():
+            shutil.rmtree(run_dir)
+        earlier_wall = 0.0
     results.mkdir(parents=True, exist_ok=True)
     started = time.time()
     budget = max(1.0, args.deadline - started)
@@ -148,7 +176,7 @@ def run_job(exp: str, job: Job, args) -> dict:
             rc = proc.returncode
         except subprocess.TimeoutExpired:
             rc = "timeout"
-    wall = time.time() - started
+    wall = time.time() - started + earlier_wall
     seeds = sorted(run_dir.glob("seed_*/progress.csv"))
     for csv in seeds:
         shutil.copy(csv, results / f"{csv.parent.name}.csv")
@@ -156,7 +184,15 @@ def run_job(exp: str, job: Job, args) -> dict:
     meta = {
         "experiment": exp,
         "job": job.name,
-        "command": " ".join(["python", *cmd[1:-2], "--run-dir", f"experiments/runs/{args.scale}/{exp}/{job.name}"]),
+        "command": " ".join(
+            [
+                "python",
+                *command(job, run_dir, steps, args.scale)[1:-2],
+                "--run-dir",
+                f"experiments/runs/{args.scale}/{exp}/{job.name}",
+            ]
+        ),
+        "resumed": resumed,
         "device": _device(),
         "date": datetime.date.today().isoformat(),
         "scale": args.scale,

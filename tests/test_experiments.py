@@ -68,3 +68,20 @@ def test_report_final_returns_by_hand(tmp_path):
     assert "| ch5-scaling/nervenet-c6 | not run yet |" in text
     assert "| 20 | 40 (12) | 100 *partial* |" in text  # s.e. of one seed is undefined: none shown
     assert (tmp_path / "docs" / "media" / "results" / "fig5_7_c20.png").stat().st_size > 0
+
+
+def test_a_stopped_job_resumes_only_from_its_own_checkpoint(tmp_path):
+    import jax.numpy as jnp  # noqa: PLC0415
+
+    from amorph import checkpoint  # noqa: PLC0415
+
+    job = run.EXPERIMENTS["ch5-scaling"][0]
+    run_dir = tmp_path / job.name
+    assert not run.resumable(job, run_dir, 1000, "smoke")  # nothing there
+    argv = run.command(job, run_dir, 1000, "smoke")[2:]
+    checkpoint.write_config(run_dir, config_lib.from_args(config_lib.parser("x").parse_args(argv)))
+    assert not run.resumable(job, run_dir, 1000, "smoke")  # a config, no checkpoint yet
+    checkpoint.save(checkpoint.manager(run_dir), 1, {"x": jnp.zeros(2)})
+    assert run.resumable(job, run_dir, 1000, "smoke")
+    assert not run.resumable(job, run_dir, 2000, "smoke")  # another plan: start over
+    assert not run.resumable(run.EXPERIMENTS["ch5-scaling"][1], run_dir, 1000, "smoke")
