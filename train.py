@@ -17,6 +17,7 @@ from __future__ import annotations
 import amorph.xla_flags  # (first: a CPU flag MJX needs must be set before JAX starts)
 
 # isort: split
+import concurrent.futures  # noqa: E402
 import dataclasses  # noqa: E402
 import pathlib
 import sys
@@ -77,6 +78,24 @@ def resolve_devices(config: config_lib.Config) -> config_lib.Config:
     return dataclasses.replace(config, devices=config.devices or available)
 
 
+def _compile_update_meanwhile(runner) -> concurrent.futures.Future:
+    """Compile the update from the state's shapes in a thread while the initial state is built
+    (or restored): the compiled program lands in the persistent compilation cache, where the first
+    update finds it. Where the shapes differ from the real state's, the first update compiles as
+    it would have; nothing else changes."""
+    pool = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="compile-update")
+    future = pool.submit(lambda: runner.update().lower(runner.abstract()).compile())
+    pool.shutdown(wait=False)
+    return future
+
+
+def _wait(future: concurrent.futures.Future) -> None:
+    try:
+        future.result()
+    except Exception as err:  # noqa: BLE001 (only a head start: the first update compiles anyway)
+        print(f"(compiling the update ahead of time failed, it compiles on first use: {err})", flush=True)
+
+
 def run(config: config_lib.Config, run_dir: pathlib.Path, resume: bool, max_updates: int | None = None):
     """Train until the run's total_steps (or `max_updates` more updates); returns the state
     (with leading [devices, seeds] axes where there are several)."""
@@ -87,6 +106,7 @@ def run(config: config_lib.Config, run_dir: pathlib.Path, resume: bool, max_upda
     learner = runner.learner
     dirs = seed_dirs(config, run_dir)
     managers = [checkpoint.manager(d) for d in dirs]
+    warming = _compile_update_meanwhile(runner)
     if resume:
         like = runner.abstract()
         state = runner.stack_seeds([checkpoint.restore(m, runner.seed_slice(like, i)) for i, m in enumerate(managers)])
@@ -98,6 +118,7 @@ def run(config: config_lib.Config, run_dir: pathlib.Path, resume: bool, max_upda
                 checkpoint.write_config(d, seed_config(config, i))
     multi = config.seeds > 1
     loggers = [RunLogger(d, learner.env.names, resume, learner.LOSSES, learner.SHOWN, echo=not multi) for d in dirs]
+    _wait(warming)
     update = runner.update()
     print(
         f"{learner.env.batch_size} environments over {learner.env.names} on each of {config.devices} device(s), "
