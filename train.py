@@ -78,13 +78,14 @@ def resolve_devices(config: config_lib.Config) -> config_lib.Config:
     return dataclasses.replace(config, devices=config.devices or available)
 
 
-def _compile_update_meanwhile(runner) -> concurrent.futures.Future:
+def _compile_update_meanwhile(runner, like) -> concurrent.futures.Future:
     """Compile the update from the state's shapes in a thread while the initial state is built
     (or restored): the compiled program lands in the persistent compilation cache, where the first
     update finds it. Where the shapes differ from the real state's, the first update compiles as
-    it would have; nothing else changes."""
+    it would have; nothing else changes. `like`: the state's shapes where known (None: traced
+    in the thread)."""
     pool = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="compile-update")
-    future = pool.submit(lambda: runner.update().lower(runner.abstract()).compile())
+    future = pool.submit(lambda: runner.update().lower(runner.abstract() if like is None else like).compile())
     pool.shutdown(wait=False)
     return future
 
@@ -106,9 +107,9 @@ def run(config: config_lib.Config, run_dir: pathlib.Path, resume: bool, max_upda
     learner = runner.learner
     dirs = seed_dirs(config, run_dir)
     managers = [checkpoint.manager(d) for d in dirs]
-    warming = _compile_update_meanwhile(runner)
+    like = runner.abstract() if resume else None
+    warming = _compile_update_meanwhile(runner, like)
     if resume:
-        like = runner.abstract()
         state = runner.stack_seeds([checkpoint.restore(m, runner.seed_slice(like, i)) for i, m in enumerate(managers)])
     else:
         state = runner.init()

@@ -20,6 +20,8 @@ is stage 0 of a next step, so the compiled graph still holds one forward.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import jax
 import jax.numpy as jnp
 import mujoco
@@ -79,6 +81,16 @@ def uses_rk4_step(mj_model: mujoco.MjModel) -> bool:
     return mj_model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4 and mj_model.na == 0
 
 
+def _at_stage(d: mjx.Data, qpos0, qvel0, t0, a, vel, acc, dt, integrate: PositionIntegrator) -> mjx.Data:
+    """The state an RK4 stage evaluates: the step's start moved A * dt along the previous slope."""
+    return d.replace(qpos=integrate(qpos0, a * vel, dt), qvel=qvel0 + a * dt * acc, time=t0 + a * dt)
+
+
+def _step_end(qpos0, qvel0, t0, vel_sum, acc_sum, dt, integrate: PositionIntegrator):
+    """(qpos, qvel, time) after an RK4 step, from its start and its B-weighted slope sums."""
+    return integrate(qpos0, vel_sum, dt), qvel0 + dt * acc_sum, t0 + dt
+
+
 def rk4_step(model: mjx.Model, d: mjx.Data, integrate: PositionIntegrator) -> mjx.Data:
     """One RK4 physics step (see the module docstring)."""
     dt = model.opt.timestep
@@ -87,23 +99,14 @@ def rk4_step(model: mjx.Model, d: mjx.Data, integrate: PositionIntegrator) -> mj
     def stage(carry, tableau):
         prev_vel, prev_acc, vel_sum, acc_sum, d = carry
         a, b = tableau
-        d = d.replace(
-            qpos=integrate(qpos0, a * prev_vel, dt),
-            qvel=qvel0 + a * dt * prev_acc,
-            time=t0 + a * dt,
-        )
-        d = mjx.forward(model, d)
+        d = mjx.forward(model, _at_stage(d, qpos0, qvel0, t0, a, prev_vel, prev_acc, dt, integrate))
         return (d.qvel, d.qacc, vel_sum + b * d.qvel, acc_sum + b * d.qacc, d), None
 
     zeros = jnp.zeros_like(qvel0)
     carry = (qvel0, zeros, zeros, zeros, d)
     (_, _, vel_sum, acc_sum, d), _ = jax.lax.scan(stage, carry, (jnp.asarray(_A), jnp.asarray(_B)))
-    return d.replace(
-        qpos=integrate(qpos0, vel_sum, dt),
-        qvel=qvel0 + dt * acc_sum,
-        time=t0 + dt,
-        qacc_warmstart=d.qacc,
-    )
+    qpos, qvel, time = _step_end(qpos0, qvel0, t0, vel_sum, acc_sum, dt, integrate)
+    return d.replace(qpos=qpos, qvel=qvel, time=time, qacc_warmstart=d.qacc)
 
 
 def physics_steps(model: mjx.Model, d: mjx.Data, n: int, integrate: PositionIntegrator | None) -> mjx.Data:
@@ -115,6 +118,20 @@ def physics_steps(model: mjx.Model, d: mjx.Data, n: int, integrate: PositionInte
     return jax.lax.fori_loop(0, n, one, d)
 
 
+class _Evaluation(NamedTuple):
+    """What `rk4_steps_forwarded` carries from one forward evaluation to the next."""
+
+    qpos0: jax.Array  # [nq] start of the current RK4 step
+    qvel0: jax.Array  # [nv]
+    t0: jax.Array  # [] its time
+    warm: jax.Array  # [nv] the step's solver warm start (the previous step's last qacc)
+    vel: jax.Array  # [nv] the last evaluation's qvel and qacc: the next stage's slope
+    acc: jax.Array  # [nv]
+    vel_sum: jax.Array  # [nv] B-weighted sums of the current step's stage slopes
+    acc_sum: jax.Array  # [nv]
+    d: mjx.Data  # the last evaluation
+
+
 def rk4_steps_forwarded(model: mjx.Model, d: mjx.Data, n: int, integrate: PositionIntegrator) -> mjx.Data:
     """`mjx.forward(model, physics_steps(model, d, n, integrate))` with one forward compiled.
 
@@ -122,25 +139,18 @@ def rk4_steps_forwarded(model: mjx.Model, d: mjx.Data, n: int, integrate: Positi
     first closes the previous step (qpos, qvel, time, warm start) as `rk4_step` ends one."""
     dt = model.opt.timestep
 
-    def evaluation(carry, j):
-        qpos0, qvel0, t0, warm, prev_vel, prev_acc, vel_sum, acc_sum, d = carry
+    def evaluation(c: _Evaluation, j):
         stage = j % 4
         close = (stage == 0) & (j > 0)  # a step just ended
-        qpos0 = jnp.where(close, integrate(qpos0, vel_sum, dt), qpos0)
-        qvel0 = jnp.where(close, qvel0 + dt * acc_sum, qvel0)
-        warm = jnp.where(close, d.qacc, warm)
-        t0 = jnp.where(close, t0 + dt, t0)
-        vel_sum, acc_sum = (jnp.where(close, 0.0, x) for x in (vel_sum, acc_sum))
+        end = _step_end(c.qpos0, c.qvel0, c.t0, c.vel_sum, c.acc_sum, dt, integrate)
+        qpos0, qvel0, t0 = (jnp.where(close, new, old) for new, old in zip(end, (c.qpos0, c.qvel0, c.t0), strict=True))
+        warm = jnp.where(close, c.d.qacc, c.warm)
+        vel_sum, acc_sum = (jnp.where(close, 0.0, x) for x in (c.vel_sum, c.acc_sum))
         a, b = jnp.asarray(_A)[stage], jnp.asarray(_B)[stage]
-        d = d.replace(
-            qpos=integrate(qpos0, a * prev_vel, dt),
-            qvel=qvel0 + a * dt * prev_acc,
-            time=t0 + a * dt,
-            qacc_warmstart=warm,
-        )
+        d = _at_stage(c.d, qpos0, qvel0, t0, a, c.vel, c.acc, dt, integrate).replace(qacc_warmstart=warm)
         d = mjx.forward(model, d)
-        return (qpos0, qvel0, t0, warm, d.qvel, d.qacc, vel_sum + b * d.qvel, acc_sum + b * d.qacc, d), None
+        return _Evaluation(qpos0, qvel0, t0, warm, d.qvel, d.qacc, vel_sum + b * d.qvel, acc_sum + b * d.qacc, d), None
 
     zeros = jnp.zeros_like(d.qvel)
-    carry = (d.qpos, d.qvel, d.time, d.qacc_warmstart, zeros, zeros, zeros, zeros, d)
-    return jax.lax.scan(evaluation, carry, jnp.arange(4 * n + 1))[0][-1]
+    start = _Evaluation(d.qpos, d.qvel, d.time, d.qacc_warmstart, zeros, zeros, zeros, zeros, d)
+    return jax.lax.scan(evaluation, start, jnp.arange(4 * n + 1))[0].d

@@ -154,7 +154,7 @@ def run_job(exp: str, job: Job, args) -> dict:
     results = results_dir(exp, job, args.scale)
     run_dir = ROOT / "experiments/runs" / args.scale / exp / job.name
     steps = args.total_steps or (job.total_steps if args.scale == "full" else _SMOKE[job.algo][1])
-    cmd = command(job, run_dir, steps, args.scale)
+    planned = command(job, run_dir, steps, args.scale)
     # Checkpoints of thousands of environments stay on the machine that trains: a job stopped by
     # the budget continues on the same machine (a later call); anywhere else it starts over.
     before = json.loads((results / "meta.json").read_text()) if (results / "meta.json").exists() else {}
@@ -165,7 +165,7 @@ def run_job(exp: str, job: Job, args) -> dict:
     else:
         if run_dir.exists():
             shutil.rmtree(run_dir)
-        earlier_wall = 0.0
+        cmd, earlier_wall = planned, 0.0
     results.mkdir(parents=True, exist_ok=True)
     started = time.time()
     budget = max(1.0, args.deadline - started)
@@ -184,14 +184,7 @@ def run_job(exp: str, job: Job, args) -> dict:
     meta = {
         "experiment": exp,
         "job": job.name,
-        "command": " ".join(
-            [
-                "python",
-                *command(job, run_dir, steps, args.scale)[1:-2],
-                "--run-dir",
-                f"experiments/runs/{args.scale}/{exp}/{job.name}",
-            ]
-        ),
+        "command": " ".join(["python", *planned[1:-2], "--run-dir", f"experiments/runs/{args.scale}/{exp}/{job.name}"]),
         "resumed": resumed,
         "device": _device(),
         "date": datetime.date.today().isoformat(),
