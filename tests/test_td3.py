@@ -62,6 +62,17 @@ def test_td3_finds_the_bandit_optimum():
     np.testing.assert_allclose(np.asarray(q).mean(), 1.0, atol=0.1)  # Q of the optimum is its reward
 
 
+def test_td3_unrolled_gradient_loop_gives_the_same_parameters():
+    env = _probe("bandit", num_envs=8)
+    policy = make_policy(PolicyConfig(kind="transformer", topology="none", d_model=16), GraphSpec.from_env(env, "none"))
+    config = TD3Config(num_envs=8, batch_size=16, warmup=8, replay_size=256, steps_per_update=4)  # 16 rounds
+    params = []
+    for unroll in (1, 4):
+        state, _ = _train(TD3(env, policy, dataclasses.replace(config, unroll=unroll), total_steps=10**5), 2)
+        params.append(state.params)
+    jax.tree.map(lambda a, b: np.testing.assert_allclose(a, b, rtol=1e-4, atol=2e-5), *params)  # fusion rounding
+
+
 def test_ppo_finds_the_bandit_optimum():
     env = _probe("bandit")
     policy = make_policy(PolicyConfig(kind="nervenet", hidden=16, steps=1), GraphSpec.from_env(env))

@@ -50,9 +50,10 @@ class TD3Config:
     max_grad_norm: float = 0.1  # global-norm gradient clip, actor and critic (Amorpheus's)
     updates_per_step: float = 1.0  # gradient steps per environment step (over all morphologies)
     steps_per_update: int = 50  # control steps collected per jitted update
+    unroll: int = 1  # rounds per iteration of the gradient loop (same numbers; fewer, longer GPU loop steps)
 
     def __post_init__(self):
-        for name in ("num_envs", "batch_size", "policy_delay", "replay_size", "steps_per_update"):
+        for name in ("num_envs", "batch_size", "policy_delay", "replay_size", "steps_per_update", "unroll"):
             if getattr(self, name) < 1:
                 raise ValueError(f"td3.{name} must be >= 1, got {getattr(self, name)}")
         if not 0 < self.gamma <= 1:
@@ -253,7 +254,8 @@ class TD3:
     def _round(self, replay: Replay, opts: dict, carry, key):
         """policy_delay critic steps, then one actor step on the last batch and a target update."""
         keys = jax.random.split(key, self.config.policy_delay)
-        carry, (metrics, obs) = jax.lax.scan(functools.partial(self._critic_step, replay, opts), carry, keys)
+        step = functools.partial(self._critic_step, replay, opts)
+        carry, (metrics, obs) = jax.lax.scan(step, carry, keys, unroll=self.config.unroll > 1)
         params, target, opt_state = carry
         obs = jax.tree.map(lambda x: x[-1], obs)
 
@@ -271,16 +273,21 @@ class TD3:
         metrics["actor_loss"] = loss
         return (params, target, {**opt_state, "policy": pi_opt}), metrics
 
+    def train(self, replay: Replay, carry, key):
+        """`rounds` rounds of gradient steps on `replay`: (params, target, opt_state) -> same, metrics."""
+        one_round = functools.partial(self._round, replay, self._optimizers(carry[0]))
+        keys = jax.random.split(key, self.rounds)
+        carry, metrics = jax.lax.scan(one_round, carry, keys, unroll=min(self.config.unroll, self.rounds))
+        return carry, jax.tree.map(jnp.mean, metrics)
+
     def update(self, state: TD3State) -> tuple[TD3State, dict]:
         """One collect-store-train cycle; no gradient steps during warm-up."""
         key, k_collect, k_train = jax.random.split(state.key, 3)
         env_state, (rows, done, final_return) = self._collect(state, k_collect)
         replay = state.replay.add(rows)
-        one_round = functools.partial(self._round, replay, self._optimizers(state.params))
 
         def train(carry):
-            carry, metrics = jax.lax.scan(one_round, carry, jax.random.split(k_train, self.rounds))
-            return carry, jax.tree.map(jnp.mean, metrics)
+            return self.train(replay, carry, k_train)
 
         def skip(carry):
             zero = jnp.zeros(())
