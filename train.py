@@ -110,7 +110,7 @@ def run(config: config_lib.Config, run_dir: pathlib.Path, resume: bool, max_upda
     like = runner.abstract() if resume else None
     warming = _compile_update_meanwhile(runner, like)
     if resume:
-        state = runner.stack_seeds([checkpoint.restore(m, runner.seed_slice(like, i)) for i, m in enumerate(managers)])
+        state = _restore(runner, managers, dirs, like)
     else:
         state = runner.init()
         checkpoint.write_config(run_dir, config)
@@ -118,7 +118,11 @@ def run(config: config_lib.Config, run_dir: pathlib.Path, resume: bool, max_upda
             for i, d in enumerate(dirs):
                 checkpoint.write_config(d, seed_config(config, i))
     multi = config.seeds > 1
-    loggers = [RunLogger(d, learner.env.names, resume, learner.LOSSES, learner.SHOWN, echo=not multi) for d in dirs]
+    start = _updates(state) if resume else None
+    loggers = [
+        RunLogger(d, learner.env.names, resume, learner.LOSSES, learner.SHOWN, echo=not multi, from_update=start)
+        for d in dirs
+    ]
     _wait(warming)
     update = runner.update()
     print(
@@ -130,8 +134,9 @@ def run(config: config_lib.Config, run_dir: pathlib.Path, resume: bool, max_upda
     done_here = 0
 
     def save(n):
-        for i, m in enumerate(managers):
+        for i, (m, d) in enumerate(zip(managers, dirs, strict=True)):
             checkpoint.save(m, n, runner.seed_slice(state, i))
+            checkpoint.save_portable(d, n, runner.seed_slice(state, i))
 
     while _updates(state) < learner.num_updates and (max_updates is None or done_here < max_updates):
         state, metrics = update(state)
@@ -155,6 +160,26 @@ def run(config: config_lib.Config, run_dir: pathlib.Path, resume: bool, max_upda
     curves = [str(logger.plot()) for logger in loggers]
     print(f"learning curve: {', '.join(curves)}; checkpoint: {managers[0].directory / str(managers[0].latest_step())}")
     return state
+
+
+def _restore(runner, managers, dirs, like):
+    """The newest saved state: the whole checkpoint, or, where the run folder came without its
+    checkpoints (or they are older), the portable export with fresh environments."""
+    exact = [m.latest_step() for m in managers]
+    portable = [checkpoint.latest_portable(d) for d in dirs]
+    if None not in exact and (None in portable or min(exact) >= max(portable)):
+        return runner.stack_seeds([checkpoint.restore(m, runner.seed_slice(like, i)) for i, m in enumerate(managers)])
+    if None in portable:
+        raise FileNotFoundError(f"{managers[0].directory}: no complete checkpoint (or portable export) to restore")
+    fresh = runner.init()
+    parts = [checkpoint.restore_portable(d, runner.seed_slice(fresh, i)) for i, d in enumerate(dirs)]
+    print(
+        f"resumed from the portable export of update {min(portable)} ({checkpoint.portable_dir(dirs[0])}): "
+        "the learner as saved, the environments from fresh start states"
+        + (" and an empty replay buffer" if hasattr(fresh, "replay") else ""),
+        flush=True,
+    )
+    return runner.stack_seeds(parts)
 
 
 def _first(x) -> int:

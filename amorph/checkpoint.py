@@ -2,10 +2,17 @@
 
 orbax writes each step to a temporary folder and renames it when complete, so a stopped process
 never leaves a half-written checkpoint behind; the newest complete step is the one restored.
+
+Beside each step, `save_portable` writes the learner without its environments and replay buffer
+(RUN_DIR/portable/<update>.msgpack: parameters, optimiser, normaliser, targets, random key,
+counters; a few MB where the whole state of thousands of MJX environments takes GBs). A run
+folder moved to another machine without its checkpoints resumes from it: the learner exactly,
+the environments from fresh start states (and TD3's replay buffer empty).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import pathlib
@@ -13,7 +20,9 @@ import tempfile
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 import orbax.checkpoint as ocp
+from flax import serialization
 
 from amorph.config import Config
 
@@ -64,3 +73,57 @@ def restore(mngr: ocp.CheckpointManager, like):
         where = f"{mngr.directory}: checkpoint {step}"
         raise ValueError(f"{where} does not match this model or is corrupt ({reason})") from None
     return jax.tree.map(lambda saved, x: jnp.zeros(x.shape, x.dtype) if x.size == 0 else saved, restored, like)
+
+
+NOT_PORTABLE = ("env_state", "replay")  # left out of a portable export, rebuilt afresh on resume
+_KEEP_PORTABLE = 2
+
+
+def _portable_fields(state) -> dict:
+    return {f.name: getattr(state, f.name) for f in dataclasses.fields(state) if f.name not in NOT_PORTABLE}
+
+
+def portable_dir(run_dir: pathlib.Path) -> pathlib.Path:
+    return pathlib.Path(run_dir) / "portable"
+
+
+def latest_portable(run_dir: pathlib.Path) -> int | None:
+    steps = [int(p.stem) for p in portable_dir(run_dir).glob("*.msgpack") if p.stem.isdigit()]
+    return max(steps, default=None)
+
+
+def save_portable(run_dir: pathlib.Path, step: int, state) -> pathlib.Path:
+    """Write the learner part of `state` (atomically) as update `step`; keeps the newest two."""
+    folder = portable_dir(run_dir)
+    folder.mkdir(parents=True, exist_ok=True)
+    data = serialization.msgpack_serialize(serialization.to_state_dict(jax.device_get(_portable_fields(state))))
+    fd, tmp = tempfile.mkstemp(dir=folder, suffix=".msgpack.tmp")
+    with os.fdopen(fd, "wb") as f:
+        f.write(data)
+    path = folder / f"{step}.msgpack"
+    os.replace(tmp, path)
+    for old in sorted(folder.glob("*.msgpack"), key=lambda p: int(p.stem))[:-_KEEP_PORTABLE]:
+        old.unlink()
+    return path
+
+
+def restore_portable(run_dir: pathlib.Path, fresh):
+    """`fresh` (a new initial state of the same config) with the newest portable export's learner
+    fields in place of its own; its environments (and replay buffer) stay fresh."""
+    step = latest_portable(run_dir)
+    if step is None:
+        raise FileNotFoundError(f"{portable_dir(run_dir)}: no portable export to resume from")
+    path = portable_dir(run_dir) / f"{step}.msgpack"
+    target = _portable_fields(fresh)
+    try:
+        loaded = serialization.from_state_dict(target, serialization.msgpack_restore(path.read_bytes()))
+    except Exception as err:  # noqa: BLE001 (msgpack and flax raise assorted errors on bad data)
+        raise ValueError(f"{path} does not match this model or is corrupt ({type(err).__name__}: {err})") from None
+    for (where, want), got in zip(jax.tree_util.tree_leaves_with_path(target), jax.tree.leaves(loaded), strict=True):
+        if np.shape(got) != np.shape(want):
+            name = jax.tree_util.keystr(where)
+            raise ValueError(
+                f"{path} does not match this model: {name} has shape {np.shape(got)}, not {np.shape(want)}"
+            )
+    loaded = jax.tree.map(lambda x, like: jnp.asarray(x, like.dtype), loaded, target)
+    return fresh.replace(**loaded)

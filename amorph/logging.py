@@ -12,7 +12,8 @@ import numpy as np
 class RunLogger:
     """One run folder's logs. `losses` names the learner's scalar metrics to record; `shown` the
     two of them on the progress line; `echo` False keeps the terminal quiet (multi-seed runs
-    print one line for all seeds with `line`)."""
+    print one line for all seeds with `line`). A resumed run keeps its CSV rows up to
+    `from_update`, the update it resumed from."""
 
     def __init__(
         self,
@@ -22,6 +23,7 @@ class RunLogger:
         losses: tuple[str, ...],
         shown: tuple[str, ...],
         echo: bool = True,
+        from_update: int | None = None,
     ):
         self.dir = pathlib.Path(run_dir)
         self.dir.mkdir(parents=True, exist_ok=True)
@@ -34,6 +36,12 @@ class RunLogger:
         if not (resume and self.csv_path.exists()):
             with self.csv_path.open("w", newline="") as f:
                 csv.writer(f).writerow(self.columns)
+        elif from_update is not None:  # rows logged after the restored update are redone: drop them
+            with self.csv_path.open(newline="") as f:
+                rows = list(csv.reader(f))
+            kept = [r for r in rows[1:] if r and int(float(r[0])) <= from_update]
+            with self.csv_path.open("w", newline="") as f:
+                csv.writer(f).writerows([rows[0], *kept])
         from tensorboardX import SummaryWriter  # noqa: PLC0415
 
         self.tb = SummaryWriter(str(self.dir / "tensorboard"))

@@ -1,6 +1,7 @@
 """PPO: GAE, the clipped objective, the normaliser, config errors, checkpoints and exact resume."""
 
 import dataclasses
+import shutil
 
 import jax
 import jax.numpy as jnp
@@ -124,6 +125,27 @@ def test_checkpoint_of_another_model_is_refused(tmp_path):
         checkpoint.restore(checkpoint.manager(tmp_path / "run"), learner.init(jax.random.PRNGKey(0)))
     with pytest.raises(FileNotFoundError, match="no config.json"):
         checkpoint.read_config(tmp_path / "nothing")
+
+
+def test_run_folder_without_checkpoints_resumes_from_its_portable_export(tmp_path, capsys):
+    """A run folder moved without its (large) checkpoints: the learner resumes exactly, the
+    environments from fresh start states; a mismatched or corrupt export is refused by name."""
+    run_dir = tmp_path / "moved"
+    first = train.run(TINY, run_dir, resume=False, max_updates=1)
+    shutil.rmtree(run_dir / "checkpoints")
+    restored = train.run(TINY, run_dir, resume=True, max_updates=0)
+    assert "resumed from the portable export of update 1" in capsys.readouterr().out
+    for name in ("params", "opt_state", "normalizer", "key", "update", "env_steps"):
+        jax.tree.map(np.testing.assert_array_equal, getattr(first, name), getattr(restored, name))
+    finished = train.run(TINY, run_dir, resume=True)
+    assert int(finished.update) == 2
+    assert (run_dir / "progress.csv").read_text().count("\n") == 3  # header + 2 updates
+    other = dataclasses.replace(TINY, policy=PolicyConfig(kind="nervenet", hidden=8, steps=1))
+    with pytest.raises(ValueError, match="does not match this model"):
+        checkpoint.restore_portable(run_dir, train.build(other).init(jax.random.PRNGKey(0)))
+    (checkpoint.portable_dir(run_dir) / "9.msgpack").write_bytes(b"not msgpack")
+    with pytest.raises(ValueError, match="9.msgpack does not match this model or is corrupt"):
+        checkpoint.restore_portable(run_dir, train.build(TINY).init(jax.random.PRNGKey(0)))
 
 
 def test_graph_value_critic_trains(tmp_path):
