@@ -55,12 +55,6 @@ def build(config: config_lib.Config, devices: int = 1):
     return learner(env, policy, config.learner, config.total_steps, frozen=frozen, axis_name=axis, num_devices=devices)
 
 
-def seed_dirs(config: config_lib.Config, run_dir: pathlib.Path) -> list[pathlib.Path]:
-    if config.seeds == 1:
-        return [run_dir]
-    return [run_dir / f"seed_{config.seed + i}" for i in range(config.seeds)]
-
-
 def seed_config(config: config_lib.Config, i: int) -> config_lib.Config:
     return dataclasses.replace(config, seed=config.seed + i, seeds=1)
 
@@ -105,7 +99,7 @@ def run(config: config_lib.Config, run_dir: pathlib.Path, resume: bool, max_upda
     run_dir = pathlib.Path(run_dir)
     runner = lifted(config)
     learner = runner.learner
-    dirs = seed_dirs(config, run_dir)
+    dirs = checkpoint.seed_dirs(config, run_dir)
     managers = [checkpoint.manager(d) for d in dirs]
     like = runner.abstract() if resume else None
     warming = _compile_update_meanwhile(runner, like)

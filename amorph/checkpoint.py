@@ -45,6 +45,22 @@ def read_config(run_dir: pathlib.Path) -> Config:
         raise ValueError(f"{path}: corrupt or incompatible config ({err})") from None
 
 
+def seed_dirs(config: Config, run_dir: pathlib.Path) -> list[pathlib.Path]:
+    """Where each seed of a run keeps its checkpoints and logs: the run folder itself for one
+    seed, else RUN_DIR/seed_<n>/."""
+    run_dir = pathlib.Path(run_dir)
+    if config.seeds == 1:
+        return [run_dir]
+    return [run_dir / f"seed_{config.seed + i}" for i in range(config.seeds)]
+
+
+def resumable(config: Config, run_dir: pathlib.Path) -> bool:
+    """Whether every seed of the run in `run_dir` has a checkpoint or a portable export."""
+    return all(
+        manager(d).latest_step() is not None or latest_portable(d) is not None for d in seed_dirs(config, run_dir)
+    )
+
+
 def manager(run_dir: pathlib.Path) -> ocp.CheckpointManager:
     options = ocp.CheckpointManagerOptions(max_to_keep=3, create=True)
     return ocp.CheckpointManager(pathlib.Path(run_dir).absolute() / "checkpoints", options=options)

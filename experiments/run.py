@@ -12,7 +12,11 @@ progress CSVs per seed, eval.json files and meta.json (command, card, date, wall
 whether the run reached its planned steps). A job that already finished is skipped; one that ran
 out of the budget keeps what it logged and is marked partial, so every session adds results. A
 partial job whose run folder is still there (a later call on the same machine) resumes from its
-last checkpoint (every CHECKPOINT_EVERY updates); its wall time adds up over the calls.
+last checkpoint (every CHECKPOINT_EVERY updates); its wall time adds up over the calls. To go on
+on another machine, `--pack runs.tgz` writes the run folders without their checkpoints (logs and
+the portable exports of the learners: a few MB); unpacked into experiments/runs/ there, a partial
+job continues from its export with fresh environments (and TD3 with an empty replay buffer), which
+its meta.json records.
 
 `--scale smoke` shrinks every job to a few updates on a handful of environments and writes to
 experiments/results-smoke/ (a check of the pipeline, never a result).
@@ -29,6 +33,7 @@ import pathlib
 import shutil
 import subprocess
 import sys
+import tarfile
 import time
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
@@ -120,8 +125,9 @@ def command(job: Job, run_dir: pathlib.Path, total_steps: int, scale: str) -> li
 
 
 def resumable(job: Job, run_dir: pathlib.Path, total_steps: int, scale: str) -> bool:
-    """Whether `run_dir` holds a checkpoint of exactly this job's configuration (a run stopped by
-    the budget on this machine), so that the job continues from it instead of starting over."""
+    """Whether `run_dir` holds a checkpoint or portable export of every seed of exactly this job's
+    configuration (a run stopped by the budget: on this machine, or its folder carried from
+    another without the checkpoints), so that the job continues from it instead of starting over."""
     if not (run_dir / "config.json").is_file():
         return False
     from amorph import checkpoint, config  # noqa: PLC0415  (imports JAX: only when needed)
@@ -132,7 +138,16 @@ def resumable(job: Job, run_dir: pathlib.Path, total_steps: int, scale: str) -> 
         saved = checkpoint.read_config(run_dir)
     except (OSError, ValueError):
         return False
-    return saved == wanted and checkpoint.manager(run_dir).latest_step() is not None
+    return saved == wanted and checkpoint.resumable(saved, run_dir)
+
+
+def _resume_kind(run_dir: pathlib.Path) -> str:
+    from amorph import checkpoint  # noqa: PLC0415
+
+    dirs = checkpoint.seed_dirs(checkpoint.read_config(run_dir), run_dir)
+    if all(checkpoint.manager(d).latest_step() is not None for d in dirs):
+        return "checkpoint"
+    return "portable export (fresh environments)"
 
 
 def _device() -> str:
@@ -155,13 +170,16 @@ def run_job(exp: str, job: Job, args) -> dict:
     run_dir = ROOT / "experiments/runs" / args.scale / exp / job.name
     steps = args.total_steps or (job.total_steps if args.scale == "full" else _SMOKE[job.algo][1])
     planned = command(job, run_dir, steps, args.scale)
-    # Checkpoints of thousands of environments stay on the machine that trains: a job stopped by
-    # the budget continues on the same machine (a later call); anywhere else it starts over.
+    # A job stopped by the budget continues from its checkpoint on the same machine (a later
+    # call), or from its portable export where its folder was carried without the checkpoints
+    # (which, for thousands of environments, are too large to move; see --pack).
     before = json.loads((results / "meta.json").read_text()) if (results / "meta.json").exists() else {}
     resumed = before.get("status") != "finished" and resumable(job, run_dir, steps, args.scale)
+    resumes = before.get("resumes", []) if resumed else []
     if resumed:
         cmd = [sys.executable, "train.py", "--resume", str(run_dir)]
         earlier_wall = float(before.get("train_wall_s", 0.0))
+        resumes = [*resumes, _resume_kind(run_dir)]
     else:
         if run_dir.exists():
             shutil.rmtree(run_dir)
@@ -186,6 +204,7 @@ def run_job(exp: str, job: Job, args) -> dict:
         "job": job.name,
         "command": " ".join(["python", *planned[1:-2], "--run-dir", f"experiments/runs/{args.scale}/{exp}/{job.name}"]),
         "resumed": resumed,
+        "resumes": resumes,  # how each resume of this job continued
         "device": _device(),
         "date": datetime.date.today().isoformat(),
         "scale": args.scale,
@@ -217,6 +236,13 @@ def run_job(exp: str, job: Job, args) -> dict:
     return meta
 
 
+def pack(out: pathlib.Path, scale: str, runs: pathlib.Path = ROOT / "experiments/runs") -> None:
+    """experiments/runs/SCALE as a .tgz without the checkpoint folders (see the module docstring)."""
+    with tarfile.open(out, "w:gz") as tar:
+        tar.add(runs / scale, arcname=scale, filter=lambda info: None if "/checkpoints" in info.name else info)
+    print(f"{out}: {out.stat().st_size / 1e6:.1f} MB; unpack with tar -xzf {out.name} -C experiments/runs", flush=True)
+
+
 def results_dir(exp: str, job: Job, scale: str) -> pathlib.Path:
     return ROOT / ("experiments/results" if scale == "full" else "experiments/results-smoke") / exp / job.name
 
@@ -235,7 +261,11 @@ def main(argv=None) -> int:
     p.add_argument("--total-steps", type=int, default=None, help="override the jobs' 1e7 steps (marked partial)")
     p.add_argument("--scale", choices=["full", "smoke"], default="full")
     p.add_argument("--rerun", action="store_true", help="run finished jobs again")
+    p.add_argument("--pack", metavar="TGZ", help="write the run folders without checkpoints to TGZ and exit")
     args = p.parse_args(argv)
+    if args.pack:
+        pack(pathlib.Path(args.pack), args.scale)
+        return 0
     unknown = [e for e in args.experiments if e not in EXPERIMENTS]
     if unknown:
         p.error(f"unknown experiment(s) {', '.join(unknown)}; known: {', '.join(EXPERIMENTS)}")

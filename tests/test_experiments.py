@@ -79,9 +79,30 @@ def test_a_stopped_job_resumes_only_from_its_own_checkpoint(tmp_path):
     run_dir = tmp_path / job.name
     assert not run.resumable(job, run_dir, 1000, "smoke")  # nothing there
     argv = run.command(job, run_dir, 1000, "smoke")[2:]
-    checkpoint.write_config(run_dir, config_lib.from_args(config_lib.parser("x").parse_args(argv)))
+    config = config_lib.from_args(config_lib.parser("x").parse_args(argv))
+    checkpoint.write_config(run_dir, config)
     assert not run.resumable(job, run_dir, 1000, "smoke")  # a config, no checkpoint yet
-    checkpoint.save(checkpoint.manager(run_dir), 1, {"x": jnp.zeros(2)})
+    first, *others = checkpoint.seed_dirs(config, run_dir)  # three seeds, each its own folder
+    for d in others:
+        checkpoint.save(checkpoint.manager(d), 1, {"x": jnp.zeros(2)})
+    assert not run.resumable(job, run_dir, 1000, "smoke")  # one seed has nothing to resume from
+    (first / "portable").mkdir(parents=True)
+    (first / "portable" / "1.msgpack").write_bytes(b"")  # a folder carried without its checkpoints
     assert run.resumable(job, run_dir, 1000, "smoke")
     assert not run.resumable(job, run_dir, 2000, "smoke")  # another plan: start over
     assert not run.resumable(run.EXPERIMENTS["ch5-scaling"][1], run_dir, 1000, "smoke")
+
+
+def test_pack_leaves_the_checkpoints_behind(tmp_path):
+    import tarfile  # noqa: PLC0415
+
+    job = tmp_path / "runs/full/ch5-scaling/snowflake-c6/seed_0"
+    for rel in ("checkpoints/20/state", "portable/20.msgpack", "progress.csv"):
+        (job / rel).parent.mkdir(parents=True, exist_ok=True)
+        (job / rel).write_text("x")
+    run.pack(tmp_path / "runs.tgz", "full", runs=tmp_path / "runs")
+    with tarfile.open(tmp_path / "runs.tgz") as tar:
+        names = tar.getnames()
+    assert "full/ch5-scaling/snowflake-c6/seed_0/portable/20.msgpack" in names
+    assert "full/ch5-scaling/snowflake-c6/seed_0/progress.csv" in names
+    assert not [n for n in names if "checkpoints" in n]
