@@ -238,6 +238,9 @@ def run_job(exp: str, job: Job, args) -> dict:
 
 def pack(out: pathlib.Path, scale: str, runs: pathlib.Path = ROOT / "experiments/runs") -> None:
     """experiments/runs/SCALE as a .tgz without the checkpoint folders (see the module docstring)."""
+    if not (runs / scale).is_dir():
+        print(f"{runs / scale}: no run folders to pack", flush=True)
+        return
     with tarfile.open(out, "w:gz") as tar:
         tar.add(runs / scale, arcname=scale, filter=lambda info: None if "/checkpoints" in info.name else info)
     print(f"{out}: {out.stat().st_size / 1e6:.1f} MB; unpack with tar -xzf {out.name} -C experiments/runs", flush=True)
