@@ -20,7 +20,9 @@ import amorph.xla_flags  # (first: a CPU flag MJX needs must be set before JAX s
 import concurrent.futures  # noqa: E402
 import dataclasses  # noqa: E402
 import pathlib
+import signal
 import sys
+import threading
 import warnings
 
 import jax  # noqa: E402
@@ -132,7 +134,11 @@ def run(config: config_lib.Config, run_dir: pathlib.Path, resume: bool, max_upda
             checkpoint.save(m, n, runner.seed_slice(state, i))
             checkpoint.save_portable(d, n, runner.seed_slice(state, i))
 
+    stop = _StopRequest()
     while _updates(state) < learner.num_updates and (max_updates is None or done_here < max_updates):
+        if stop.requested:
+            print(f"stopping on {stop.requested}: checkpoint at update {_updates(state)}", flush=True)
+            break
         state, metrics = update(state)
         done_here += 1
         n = _updates(state)
@@ -149,11 +155,35 @@ def run(config: config_lib.Config, run_dir: pathlib.Path, resume: bool, max_upda
             print(line(mean, learner.SHOWN, f"  (mean of {config.seeds} seeds)"), flush=True)
         if n % config.checkpoint_every == 0 or n == learner.num_updates:
             save(n)
-    if _updates(state) != managers[0].latest_step():  # stopped between checkpoints by max_updates
+    if _updates(state) != managers[0].latest_step():  # stopped between checkpoints
         save(_updates(state))
+    stop.release()
     curves = [str(logger.plot()) for logger in loggers]
     print(f"learning curve: {', '.join(curves)}; checkpoint: {managers[0].directory / str(managers[0].latest_step())}")
     return state
+
+
+class _StopRequest:
+    """SIGTERM or Ctrl-C during training: finish the update in flight, write a checkpoint, return
+    (so the run resumes from where it stopped). A second signal stops at once."""
+
+    SIGNALS = (signal.SIGTERM, signal.SIGINT)
+
+    def __init__(self):
+        self.requested = None
+        self.previous = {}
+        if threading.current_thread() is threading.main_thread():  # handlers only install there
+            self.previous = {sig: signal.signal(sig, self._handle) for sig in self.SIGNALS}
+
+    def _handle(self, signum, frame):
+        self.requested = signal.Signals(signum).name
+        for sig, handler in self.previous.items():
+            signal.signal(sig, handler)
+
+    def release(self):
+        for sig, handler in self.previous.items():
+            if signal.getsignal(sig) == self._handle:
+                signal.signal(sig, handler)
 
 
 def _restore(runner, managers, dirs, like):

@@ -31,6 +31,7 @@ import json
 import os
 import pathlib
 import shutil
+import signal
 import subprocess
 import sys
 import tarfile
@@ -141,6 +142,26 @@ def resumable(job: Job, run_dir: pathlib.Path, total_steps: int, scale: str) -> 
     return saved == wanted and checkpoint.resumable(saved, run_dir)
 
 
+STOP_GRACE_S = 90.0  # before the budget ends, train.py is asked to checkpoint and stop
+
+
+def _train(cmd: list[str], log, budget: float):
+    """Run train.py for at most `budget` seconds: SIGTERM STOP_GRACE_S before the end (train.py
+    finishes its update, checkpoints and exits), a kill at the end. Its exit code, or "stopped"."""
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT)
+    try:
+        return proc.wait(timeout=max(1.0, budget - STOP_GRACE_S))
+    except subprocess.TimeoutExpired:
+        proc.send_signal(signal.SIGTERM)
+    try:
+        proc.wait(timeout=STOP_GRACE_S)
+        return "stopped"
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait()
+        return "killed"
+
+
 def _resume_kind(run_dir: pathlib.Path) -> str:
     from amorph import checkpoint  # noqa: PLC0415
 
@@ -189,11 +210,7 @@ def run_job(exp: str, job: Job, args) -> dict:
     budget = max(1.0, args.deadline - started)
     print(f"[{exp}/{job.name}] {' '.join(cmd[1:])}", flush=True)
     with open(results / "train.log", "w") as log:
-        try:
-            proc = subprocess.run(cmd, check=False, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT, timeout=budget)
-            rc = proc.returncode
-        except subprocess.TimeoutExpired:
-            rc = "timeout"
+        rc = _train(cmd, log, budget)
     wall = time.time() - started + earlier_wall
     seeds = sorted(run_dir.glob("seed_*/progress.csv"))
     for csv in seeds:

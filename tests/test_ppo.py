@@ -1,13 +1,18 @@
 """PPO: GAE, the clipped objective, the normaliser, config errors, checkpoints and exact resume."""
 
 import dataclasses
+import os
+import pathlib
 import shutil
+import signal
+import subprocess
+import sys
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
-from conftest import tiny_config
+from conftest import _CACHE, tiny_config
 
 import train
 from amorph import checkpoint
@@ -91,6 +96,7 @@ def test_config_errors_name_the_field():
 
 
 TINY = tiny_config()
+ROOT = pathlib.Path(__file__).resolve().parent.parent
 
 
 def test_stop_and_resume_is_bit_identical(tmp_path):
@@ -146,6 +152,27 @@ def test_run_folder_without_checkpoints_resumes_from_its_portable_export(tmp_pat
     (checkpoint.portable_dir(run_dir) / "9.msgpack").write_bytes(b"not msgpack")
     with pytest.raises(ValueError, match="9.msgpack does not match this model or is corrupt"):
         checkpoint.restore_portable(run_dir, train.build(TINY).init(jax.random.PRNGKey(0)))
+
+
+def test_sigterm_stops_with_a_checkpoint_and_the_run_resumes(tmp_path):
+    run_dir = tmp_path / "stopped"
+    flags = ["--morphologies", "cheetah_2_back", "--policy.kind", "mlp", "--ppo.num_envs", "2", "--ppo.rollout", "16"]
+    flags += ["--ppo.epochs", "2", "--ppo.minibatches", "2", "--total_steps", "32000", "--checkpoint_every", "100000"]
+    env = {**os.environ, "JAX_COMPILATION_CACHE_DIR": str(_CACHE), "PYTHONUNBUFFERED": "1"}
+    cmd = [sys.executable, "train.py", *flags, "--run-dir", str(run_dir)]
+    proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    for text in proc.stdout:
+        if text.startswith("update"):
+            proc.send_signal(signal.SIGTERM)
+            break
+    out = proc.communicate(timeout=600)[0]
+    assert proc.returncode == 0, out
+    assert "stopping on SIGTERM: checkpoint at update" in out
+    stopped_at = checkpoint.manager(run_dir).latest_step()
+    assert 1 <= stopped_at < 1000  # 1,000 updates planned; it stopped early, and saved where
+    assert (run_dir / "progress.csv").read_text().count("\n") == stopped_at + 1
+    resumed = train.run(checkpoint.read_config(run_dir), run_dir, resume=True, max_updates=1)
+    assert int(resumed.update) == stopped_at + 1
 
 
 def test_graph_value_critic_trains(tmp_path):
