@@ -45,7 +45,7 @@ TRANSFER = (6, 8, 10, 12, 14, 18, 20)  # zero-shot sizes of figure 5.8
 
 # GPU-sized batches (the thesis's 2,048-step PPO batches keep a GPU idle; see docs/results.md).
 _PPO_GPU = ("--physics", "fast", "--ppo.num_envs", "1024", "--ppo.rollout", "32", "--ppo.minibatches", "16")
-_TD3_GPU = ("--physics", "fast", "--td3.num_envs", "128", "--td3.updates_per_step", "0.0625")
+_TD3_GPU = ("--physics", "fast", "--td3.num_envs", "1024", "--td3.updates_per_step", "0.0625")
 _SMOKE = {  # flags, and env steps for two updates of that batch (walker++ train: 4 morphologies)
     "ppo": (("--ppo.num_envs", "2", "--ppo.rollout", "8", "--ppo.minibatches", "2", "--ppo.epochs", "1"), 32),
     "td3": (("--td3.num_envs", "1", "--td3.warmup", "8", "--td3.steps_per_update", "8", "--td3.replay_size", "64"), 64),
@@ -139,6 +139,8 @@ def resumable(job: Job, run_dir: pathlib.Path, total_steps: int, scale: str) -> 
         saved = checkpoint.read_config(run_dir)
     except (OSError, ValueError):
         return False
+    if wanted.devices == 0:  # "all local devices": train.py writes the number it resolved
+        wanted = dataclasses.replace(wanted, devices=saved.devices)
     return saved == wanted and checkpoint.resumable(saved, run_dir)
 
 
@@ -190,7 +192,7 @@ def run_job(exp: str, job: Job, args) -> dict:
     results = results_dir(exp, job, args.scale)
     run_dir = ROOT / "experiments/runs" / args.scale / exp / job.name
     steps = args.total_steps or (job.total_steps if args.scale == "full" else _SMOKE[job.algo][1])
-    planned = command(job, run_dir, steps, args.scale)
+    planned = command(job, run_dir.relative_to(ROOT), steps, args.scale)  # train.py runs in ROOT
     # A job stopped by the budget continues from its checkpoint on the same machine (a later
     # call), or from its portable export where its folder was carried without the checkpoints
     # (which, for thousands of environments, are too large to move; see --pack).
@@ -198,7 +200,7 @@ def run_job(exp: str, job: Job, args) -> dict:
     resumed = before.get("status") != "finished" and resumable(job, run_dir, steps, args.scale)
     resumes = before.get("resumes", []) if resumed else []
     if resumed:
-        cmd = [sys.executable, "train.py", "--resume", str(run_dir)]
+        cmd = [sys.executable, "train.py", "--resume", str(run_dir.relative_to(ROOT))]
         earlier_wall = float(before.get("train_wall_s", 0.0))
         resumes = [*resumes, _resume_kind(run_dir)]
     else:
@@ -209,7 +211,7 @@ def run_job(exp: str, job: Job, args) -> dict:
     started = time.time()
     budget = max(1.0, args.deadline - started)
     print(f"[{exp}/{job.name}] {' '.join(cmd[1:])}", flush=True)
-    with open(results / "train.log", "w") as log:
+    with open(results / "train.log", "a" if resumed else "w") as log:  # a resumed job's log goes on
         rc = _train(cmd, log, budget)
     wall = time.time() - started + earlier_wall
     seeds = sorted(run_dir.glob("seed_*/progress.csv"))
@@ -219,7 +221,7 @@ def run_job(exp: str, job: Job, args) -> dict:
     meta = {
         "experiment": exp,
         "job": job.name,
-        "command": " ".join(["python", *planned[1:-2], "--run-dir", f"experiments/runs/{args.scale}/{exp}/{job.name}"]),
+        "command": " ".join(["python", *planned[1:]]),
         "resumed": resumed,
         "resumes": resumes,  # how each resume of this job continued
         "device": _device(),
@@ -258,8 +260,20 @@ def pack(out: pathlib.Path, scale: str, runs: pathlib.Path = ROOT / "experiments
     if not (runs / scale).is_dir():
         print(f"{runs / scale}: no run folders to pack", flush=True)
         return
+
+    def keep(info: tarfile.TarInfo):
+        path = pathlib.PurePosixPath(info.name)
+        if "checkpoints" in path.parts:
+            return None
+        if path.parent.name == "portable" and info.isfile():  # the newest export of each seed only
+            newest = checkpoint.latest_portable(runs / path.parent.parent)
+            return info if path.name == f"{newest}.msgpack" else None
+        return info
+
+    from amorph import checkpoint  # noqa: PLC0415
+
     with tarfile.open(out, "w:gz") as tar:
-        tar.add(runs / scale, arcname=scale, filter=lambda info: None if "/checkpoints" in info.name else info)
+        tar.add(runs / scale, arcname=scale, filter=keep)
     print(f"{out}: {out.stat().st_size / 1e6:.1f} MB; unpack with tar -xzf {out.name} -C experiments/runs", flush=True)
 
 

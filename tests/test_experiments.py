@@ -1,5 +1,6 @@
 """experiments/: every job's command is a valid train.py configuration; the report's numbers by hand."""
 
+import dataclasses
 import json
 import pathlib
 import sys
@@ -80,6 +81,7 @@ def test_a_stopped_job_resumes_only_from_its_own_checkpoint(tmp_path):
     assert not run.resumable(job, run_dir, 1000, "smoke")  # nothing there
     argv = run.command(job, run_dir, 1000, "smoke")[2:]
     config = config_lib.from_args(config_lib.parser("x").parse_args(argv))
+    config = dataclasses.replace(config, devices=1)  # as train.py writes it: the device count resolved
     checkpoint.write_config(run_dir, config)
     assert not run.resumable(job, run_dir, 1000, "smoke")  # a config, no checkpoint yet
     first, *others = checkpoint.seed_dirs(config, run_dir)  # three seeds, each its own folder
@@ -97,7 +99,7 @@ def test_pack_leaves_the_checkpoints_behind(tmp_path):
     import tarfile  # noqa: PLC0415
 
     job = tmp_path / "runs/full/ch5-scaling/snowflake-c6/seed_0"
-    for rel in ("checkpoints/20/state", "portable/20.msgpack", "progress.csv"):
+    for rel in ("checkpoints/20/state", "portable/20.msgpack", "portable/3.msgpack", "progress.csv"):
         (job / rel).parent.mkdir(parents=True, exist_ok=True)
         (job / rel).write_text("x")
     run.pack(tmp_path / "runs.tgz", "full", runs=tmp_path / "runs")
@@ -105,4 +107,4 @@ def test_pack_leaves_the_checkpoints_behind(tmp_path):
         names = tar.getnames()
     assert "full/ch5-scaling/snowflake-c6/seed_0/portable/20.msgpack" in names
     assert "full/ch5-scaling/snowflake-c6/seed_0/progress.csv" in names
-    assert not [n for n in names if "checkpoints" in n]
+    assert not [n for n in names if "checkpoints" in n or "3.msgpack" in n]  # older exports stay too
