@@ -127,39 +127,52 @@ def run(config: config_lib.Config, run_dir: pathlib.Path, resume: bool, max_upda
         f"{learner.steps_per_update} steps; run folder {run_dir}",
         flush=True,
     )
-    done_here = 0
-
-    def save(n):
-        for i, (m, d) in enumerate(zip(managers, dirs, strict=True)):
-            checkpoint.save(m, n, runner.seed_slice(state, i))
-            checkpoint.save_portable(d, n, runner.seed_slice(state, i))
-
-    stop = _StopRequest()
-    while _updates(state) < learner.num_updates and (max_updates is None or done_here < max_updates):
-        if stop.requested:
-            print(f"stopping on {stop.requested}: checkpoint at update {_updates(state)}", flush=True)
-            break
-        state, metrics = update(state)
-        done_here += 1
-        n = _updates(state)
-        metrics = jax.device_get(metrics)
-        steps = _first(state.env_steps)
-        rows = [
-            logger.log(n, steps, runner.seed_slice(metrics, i, device_axis=False)) for i, logger in enumerate(loggers)
-        ]
-        if multi:
-            with warnings.catch_warnings():  # a column no seed has yet (no finished episode) stays nan
-                warnings.simplefilter("ignore", RuntimeWarning)
-                mean = {k: float(np.nanmean([r[k] for r in rows])) for k in rows[0]}
-            mean.update(update=n, env_steps=steps)
-            print(line(mean, learner.SHOWN, f"  (mean of {config.seeds} seeds)"), flush=True)
-        if n % config.checkpoint_every == 0 or n == learner.num_updates:
-            save(n)
-    if _updates(state) != managers[0].latest_step():  # stopped between checkpoints
-        save(_updates(state))
-    stop.release()
+    state = _train(runner, update, state, loggers, managers, dirs, config.checkpoint_every, max_updates)
     curves = [str(logger.plot()) for logger in loggers]
     print(f"learning curve: {', '.join(curves)}; checkpoint: {managers[0].directory / str(managers[0].latest_step())}")
+    return state
+
+
+def _save(runner, managers, dirs, state) -> None:
+    """Checkpoint and portable export of every seed at the state's update."""
+    n = _updates(state)
+    for i, (mngr, d) in enumerate(zip(managers, dirs, strict=True)):
+        checkpoint.save(mngr, n, runner.seed_slice(state, i))
+        checkpoint.save_portable(d, n, runner.seed_slice(state, i))
+
+
+def _train(runner, update, state, loggers, managers, dirs, every: int, max_updates: int | None):
+    """The update loop: log every update; checkpoint every `every` updates, at the end, and when
+    asked to stop (SIGTERM, Ctrl-C)."""
+    learner, seeds = runner.learner, len(runner.seeds)
+    done_here = 0
+    stop = _StopRequest()
+    try:
+        while _updates(state) < learner.num_updates and (max_updates is None or done_here < max_updates):
+            if stop.requested:
+                print(f"stopping on {stop.requested}: checkpoint at update {_updates(state)}", flush=True)
+                break
+            state, metrics = update(state)
+            done_here += 1
+            n = _updates(state)
+            metrics = jax.device_get(metrics)
+            steps = _first(state.env_steps)
+            rows = [
+                logger.log(n, steps, runner.seed_slice(metrics, i, device_axis=False))
+                for i, logger in enumerate(loggers)
+            ]
+            if seeds > 1:
+                with warnings.catch_warnings():  # a column no seed has yet (no finished episode) stays nan
+                    warnings.simplefilter("ignore", RuntimeWarning)
+                    mean = {k: float(np.nanmean([r[k] for r in rows])) for k in rows[0]}
+                mean.update(update=n, env_steps=steps)
+                print(line(mean, learner.SHOWN, f"  (mean of {seeds} seeds)"), flush=True)
+            if n % every == 0 or n == learner.num_updates:
+                _save(runner, managers, dirs, state)
+        if _updates(state) != managers[0].latest_step():  # stopped between checkpoints
+            _save(runner, managers, dirs, state)
+    finally:
+        stop.release()
     return state
 
 
