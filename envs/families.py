@@ -91,12 +91,18 @@ def _never(info: StepInfo) -> jax.Array:
     return ~_finite(info.after)
 
 
+def cfrc_ext(d: mjx.Data) -> jax.Array:
+    """[nbody, 6] external contact forces (after `mjx.rne_postconstraint`). mujoco-mjx 3.17
+    deprecates reading them from `Data` itself and keeps them in its JAX implementation's part."""
+    return getattr(d, "_impl", d).cfrc_ext
+
+
 # ------------------------------------------------------------------------------ centipede
 def _centipede_reward(info: StepInfo) -> Terms:
     c = info.consts
     last = c["torsos"][-1]
     n = c["num_legs"]
-    cfrc = jnp.clip(info.after.cfrc_ext, -1.0, 1.0)
+    cfrc = jnp.clip(cfrc_ext(info.after), -1.0, 1.0)
     return {
         "forward": (info.after.xipos[last, 0] - info.before.xipos[last, 0]) / info.dt,
         "ctrl": _ctrl_cost(info, 2.0 / n),

@@ -44,7 +44,7 @@ import mujoco
 import numpy as np
 from mujoco import mjx
 
-from envs.families import SMP_ONE_HOT
+from envs.families import SMP_ONE_HOT, cfrc_ext
 from envs.morphology import NODE_TYPES, Morphology
 
 SCHEMES = {"smp": 19, "nervenet": 17, "general": 17}
@@ -166,7 +166,7 @@ def nervenet(d: mjx.Data, idx: NodeIndex, root_of_body) -> jax.Array:
     else:
         lin = body_linvel(d, np.array([r]), root_of_body)[0]
         z, quat, vel = d.xpos[r, 2:3], d.xquat[r], jnp.concatenate([lin, d.cvel[r, :3]])
-    cfrc = jnp.clip(d.cfrc_ext[idx.body], -1.0, 1.0)
+    cfrc = jnp.clip(cfrc_ext(d)[idx.body], -1.0, 1.0)
     root = jnp.concatenate([z, quat, vel, cfrc[0]])
     joints = jnp.concatenate([d.qpos[idx.qpos][:, None], d.qvel[idx.dof][:, None], cfrc], axis=-1)
     joints = jnp.pad(joints, ((0, 0), (0, 17 - 8)))

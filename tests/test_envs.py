@@ -10,7 +10,7 @@ from conftest import cached_env, jitted
 
 import envs
 from envs import features
-from envs.families import centipede_unhealthy
+from envs.families import centipede_unhealthy, cfrc_ext
 
 USER_XML = """
 <mujoco model="snake">
@@ -104,8 +104,10 @@ def test_fused_refresh_equals_steps_then_refresh(name):
     fields = ["qpos", "qvel", "qacc_warmstart", "time", "xpos", "xquat", "cvel", "subtree_com"]
     for a in np.random.default_rng(1).uniform(-1, 1, (3, robot.model.nu)).astype(np.float32):
         one, two = fused(d, jnp.asarray(a)), apart(d, jnp.asarray(a))
-        for field in fields + ["cfrc_ext"] * robot.needs_cfrc:
+        for field in fields:
             np.testing.assert_allclose(getattr(one, field), getattr(two, field), rtol=1e-4, atol=1e-4, err_msg=field)
+        if robot.needs_cfrc:
+            np.testing.assert_allclose(cfrc_ext(one), cfrc_ext(two), rtol=1e-4, atol=1e-4)
         d = two
 
 
