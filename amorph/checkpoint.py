@@ -62,7 +62,7 @@ def resumable(config: Config, run_dir: pathlib.Path) -> bool:
 
 
 def manager(run_dir: pathlib.Path) -> ocp.CheckpointManager:
-    options = ocp.CheckpointManagerOptions(max_to_keep=3, create=True)
+    options = ocp.CheckpointManagerOptions(max_to_keep=2, create=True)  # each can take GBs (replay, envs)
     return ocp.CheckpointManager(pathlib.Path(run_dir).absolute() / "checkpoints", options=options)
 
 
