@@ -108,3 +108,15 @@ def test_pack_leaves_the_checkpoints_behind(tmp_path):
     assert "full/ch5-scaling/snowflake-c6/seed_0/portable/20.msgpack" in names
     assert "full/ch5-scaling/snowflake-c6/seed_0/progress.csv" in names
     assert not [n for n in names if "checkpoints" in n or "3.msgpack" in n]  # older exports stay too
+
+
+@pytest.mark.parametrize("handles", [True, False])
+def test_train_is_asked_to_stop_before_the_budget_ends(tmp_path, monkeypatch, handles):
+    """SIGTERM STOP_GRACE_S before the end; a process that ignores it is killed at the end."""
+    monkeypatch.setattr(run, "STOP_GRACE_S", 1.0)
+    on_term = "lambda *a: (print('asked to stop', flush=True), sys.exit(0))" if handles else "signal.SIG_IGN"
+    script = f"import signal, sys, time; signal.signal(signal.SIGTERM, {on_term}); time.sleep(60)"
+    with open(tmp_path / "log", "w") as log:
+        rc = run._train([sys.executable, "-c", script], log, budget=3.0)
+    assert rc == ("stopped" if handles else "killed")
+    assert ("asked to stop" in (tmp_path / "log").read_text()) == handles
