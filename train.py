@@ -137,8 +137,9 @@ def _save(runner, managers, dirs, state) -> None:
     """Checkpoint and portable export of every seed at the state's update."""
     n = _updates(state)
     for i, (mngr, d) in enumerate(zip(managers, dirs, strict=True)):
-        checkpoint.save(mngr, n, runner.seed_slice(state, i))
-        checkpoint.save_portable(d, n, runner.seed_slice(state, i))
+        part = runner.seed_slice(state, i)
+        checkpoint.save(mngr, n, part)
+        checkpoint.save_portable(d, n, part)
 
 
 def _train(runner, update, state, loggers, managers, dirs, every: int, max_updates: int | None):
@@ -202,16 +203,16 @@ class _StopRequest:
 def _restore(runner, managers, dirs, like):
     """The newest saved state: the whole checkpoint, or, where the run folder came without its
     checkpoints (or they are older), the portable export with fresh environments."""
-    exact = [m.latest_step() for m in managers]
-    portable = [checkpoint.latest_portable(d) for d in dirs]
-    if None not in exact and (None in portable or min(exact) >= max(portable)):
+    source = checkpoint.resume_source(dirs)
+    if source == "checkpoint":
         return runner.stack_seeds([checkpoint.restore(m, runner.seed_slice(like, i)) for i, m in enumerate(managers)])
-    if None in portable:
+    if source is None:
         raise FileNotFoundError(f"{managers[0].directory}: no complete checkpoint (or portable export) to restore")
     fresh = runner.init()
     parts = [checkpoint.restore_portable(d, runner.seed_slice(fresh, i)) for i, d in enumerate(dirs)]
+    update = checkpoint.latest_portable(dirs[0])
     print(
-        f"resumed from the portable export of update {min(portable)} ({checkpoint.portable_dir(dirs[0])}): "
+        f"resumed from the portable export of update {update} ({checkpoint.portable_dir(dirs[0])}): "
         "the learner as saved, the environments from fresh start states"
         + (" and an empty replay buffer" if hasattr(fresh, "replay") else ""),
         flush=True,

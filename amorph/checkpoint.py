@@ -54,11 +54,20 @@ def seed_dirs(config: Config, run_dir: pathlib.Path) -> list[pathlib.Path]:
     return [run_dir / f"seed_{config.seed + i}" for i in range(config.seeds)]
 
 
+def resume_source(dirs: list[pathlib.Path]) -> str | None:
+    """What a run whose seeds live in `dirs` resumes from: "checkpoint" (the whole state) where
+    every seed has one no older than its portable export, else "portable" where every seed has an
+    export, else None."""
+    exact = [manager(d).latest_step() for d in dirs]
+    portable = [latest_portable(d) for d in dirs]
+    if None not in exact and (None in portable or min(exact) >= max(portable)):
+        return "checkpoint"
+    return None if None in portable else "portable"
+
+
 def resumable(config: Config, run_dir: pathlib.Path) -> bool:
     """Whether every seed of the run in `run_dir` has a checkpoint or a portable export."""
-    return all(
-        manager(d).latest_step() is not None or latest_portable(d) is not None for d in seed_dirs(config, run_dir)
-    )
+    return resume_source(seed_dirs(config, run_dir)) is not None
 
 
 def manager(run_dir: pathlib.Path) -> ocp.CheckpointManager:

@@ -167,10 +167,8 @@ def _train(cmd: list[str], log, budget: float):
 def _resume_kind(run_dir: pathlib.Path) -> str:
     from amorph import checkpoint  # noqa: PLC0415
 
-    dirs = checkpoint.seed_dirs(checkpoint.read_config(run_dir), run_dir)
-    if all(checkpoint.manager(d).latest_step() is not None for d in dirs):
-        return "checkpoint"
-    return "portable export (fresh environments)"
+    source = checkpoint.resume_source(checkpoint.seed_dirs(checkpoint.read_config(run_dir), run_dir))
+    return "checkpoint" if source == "checkpoint" else "portable export (fresh environments)"
 
 
 def _device() -> str:
@@ -260,6 +258,7 @@ def pack(out: pathlib.Path, scale: str, runs: pathlib.Path = ROOT / "experiments
     if not (runs / scale).is_dir():
         print(f"{runs / scale}: no run folders to pack", flush=True)
         return
+    from amorph import checkpoint  # noqa: PLC0415
 
     def keep(info: tarfile.TarInfo):
         path = pathlib.PurePosixPath(info.name)
@@ -269,8 +268,6 @@ def pack(out: pathlib.Path, scale: str, runs: pathlib.Path = ROOT / "experiments
             newest = checkpoint.latest_portable(runs / path.parent.parent)
             return info if path.name == f"{newest}.msgpack" else None
         return info
-
-    from amorph import checkpoint  # noqa: PLC0415
 
     with tarfile.open(out, "w:gz") as tar:
         tar.add(runs / scale, arcname=scale, filter=keep)

@@ -3,6 +3,7 @@
 import dataclasses
 import json
 import pathlib
+import shutil
 import sys
 
 import numpy as np
@@ -88,9 +89,17 @@ def test_a_stopped_job_resumes_only_from_its_own_checkpoint(tmp_path):
     for d in others:
         checkpoint.save(checkpoint.manager(d), 1, {"x": jnp.zeros(2)})
     assert not run.resumable(job, run_dir, 1000, "smoke")  # one seed has nothing to resume from
-    (first / "portable").mkdir(parents=True)
-    (first / "portable" / "1.msgpack").write_bytes(b"")  # a folder carried without its checkpoints
+    checkpoint.save(checkpoint.manager(first), 1, {"x": jnp.zeros(2)})
+    assert run.resumable(job, run_dir, 1000, "smoke")  # every seed's checkpoint
+    for d in (first, *others):  # a folder carried without its checkpoints: every seed's export
+        shutil.rmtree(d / "checkpoints")
+        (d / "portable").mkdir(parents=True)
+        (d / "portable" / "1.msgpack").write_bytes(b"")
     assert run.resumable(job, run_dir, 1000, "smoke")
+    shutil.rmtree(first / "portable")  # exports of two seeds alone: train.py could not resume
+    assert not run.resumable(job, run_dir, 1000, "smoke")
+    (first / "portable").mkdir()
+    (first / "portable" / "1.msgpack").write_bytes(b"")
     assert not run.resumable(job, run_dir, 2000, "smoke")  # another plan: start over
     assert not run.resumable(run.EXPERIMENTS["ch5-scaling"][1], run_dir, 1000, "smoke")
 
