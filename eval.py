@@ -71,7 +71,7 @@ def policy_for(run_dir, targets, episodes: int, episode_length: int | None):
         max_nodes=trained_nodes if config.policy.kind == "mlp" else None,
     )
     policy = make_policy(config.policy, GraphSpec.from_env(env, config.policy.topology))
-    state = runner.replica(checkpoint.restore(checkpoint.manager(run_dir), runner.abstract()))
+    state = runner.replica(checkpoint.learner_fields(checkpoint.restore_learner(run_dir, runner.abstract())))
     return config, env, policy, state.params["policy"], runner.learner.policy_input(state)
 
 

@@ -7,7 +7,8 @@ Beside each step, `save_portable` writes the learner without its environments an
 (RUN_DIR/portable/<update>.msgpack: parameters, optimiser, normaliser, targets, random key,
 counters; a few MB where the whole state of thousands of MJX environments takes GBs). A run
 folder moved to another machine without its checkpoints resumes from it: the learner exactly,
-the environments from fresh start states (and TD3's replay buffer empty).
+the environments from fresh start states (and TD3's replay buffer empty); eval.py reads only the
+export (`restore_learner`) where it is as new as the checkpoint.
 """
 
 from __future__ import annotations
@@ -152,3 +153,21 @@ def restore_portable(run_dir: pathlib.Path, fresh):
             )
     loaded = jax.tree.map(lambda x, like: jnp.asarray(x, like.dtype), loaded, target)
     return fresh.replace(**loaded)
+
+
+def restore_learner(run_dir: pathlib.Path, like):
+    """`like` (a state of the same config, or its shapes) with the learner fields of a one-seed
+    run folder's newest save: its portable export where that is as new as its checkpoint (a few MB
+    to read), else the whole checkpoint. For evaluating: the environments (and any replay buffer)
+    are those of `like`, the shapes alone where `like` is `Lifted.abstract()`."""
+    exact, portable = manager(run_dir).latest_step(), latest_portable(run_dir)
+    if portable is not None and (exact is None or portable >= exact):
+        return restore_portable(run_dir, like)
+    if exact is None:
+        raise FileNotFoundError(f"{run_dir}: no complete checkpoint (or portable export) to restore")
+    return restore(manager(run_dir), like)
+
+
+def learner_fields(state):
+    """`state` without its environments and replay buffer (None in their place)."""
+    return state.replace(**{f.name: None for f in dataclasses.fields(state) if f.name in NOT_PORTABLE})

@@ -78,7 +78,8 @@ def test_errors_exit_non_zero_and_name_the_problem(runs, tmp_path, capsys):
     emptied = tmp_path / "no_checkpoint"
     shutil.copytree(runs / "seed0", emptied)
     shutil.rmtree(emptied / "checkpoints")
-    cases.append(([str(emptied), "--morphologies", "cheetah_2_back"], "no complete checkpoint"))
+    shutil.rmtree(emptied / "portable")
+    cases.append(([str(emptied), "--morphologies", "cheetah_2_back"], "no complete checkpoint (or portable export)"))
     corrupt = tmp_path / "corrupt"
     shutil.copytree(runs / "seed0", corrupt)
     (corrupt / "config.json").write_text('{"policy": {"kind": "mlp"')  # cut off mid-write by hand
@@ -91,6 +92,19 @@ def test_errors_exit_non_zero_and_name_the_problem(runs, tmp_path, capsys):
     for argv, message in cases:
         assert evaluate.main([*argv, *ARGS]) == 1
         assert message in capsys.readouterr().err
+
+
+def test_a_run_folder_without_checkpoints_evaluates_from_its_portable_export(runs, tmp_path):
+    # What comes back from a GPU machine: the run folder with its portable exports only. Its table
+    # must equal the one read from the whole checkpoint (the same parameters and normaliser).
+    tables = []
+    for kept, dropped in (("checkpoints", "portable"), ("portable", "checkpoints")):
+        run = tmp_path / f"only_{kept}"
+        shutil.copytree(runs / "seed0", run)
+        shutil.rmtree(run / dropped)
+        assert evaluate.main([str(run), "--morphologies", "cheetah_2_back", "--out", str(run / "eval"), *ARGS]) == 0
+        tables.append(json.loads((run / "eval" / "eval.json").read_text())["results"])
+    assert tables[0][0]["per_run_returns"] == tables[1][0]["per_run_returns"]
 
 
 def _gl_or_skip():
