@@ -55,7 +55,9 @@ def policy_for(run_dir, targets, episodes: int, episode_length: int | None):
     config = checkpoint.read_config(run_dir)
     if config.seeds > 1:
         raise ValueError(f"{run_dir} holds {config.seeds} seeds; evaluate its seed_* folders")
-    runner = train.lifted(train.resolve_devices(config))
+    # The run's own device count (its saved state has that leading axis); no devices are needed
+    # to read it: a run trained on several GPUs evaluates on one, or on a CPU.
+    runner = train.lifted(config if config.devices else train.resolve_devices(config))
     trained_nodes = runner.learner.env.max_nodes
     largest = max(envs.load(t).num_nodes for t in morphologies.resolve(targets))
     if config.policy.kind == "mlp" and largest > trained_nodes:

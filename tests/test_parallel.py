@@ -89,6 +89,7 @@ def _child(out: pathlib.Path) -> None:
 
     returns = evaluate.evaluate_run(out / "run", ["cheetah_2_back"], 2, False, 10, 0)
     assert np.isfinite(returns["cheetah_2_back"]).all()
+    np.save(out / "returns.npy", returns["cheetah_2_back"])
     (out / "ok").write_text("ok")
 
 
@@ -108,6 +109,11 @@ def test_data_parallel_on_two_devices(tmp_path):
     )
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     assert (tmp_path / "ok").exists()
+    # The two-device run evaluates on this one-device process too, with the same returns.
+    import eval as evaluate  # noqa: PLC0415
+
+    returns = evaluate.evaluate_run(tmp_path / "run", ["cheetah_2_back"], 2, False, 10, 0)
+    np.testing.assert_allclose(returns["cheetah_2_back"], np.load(tmp_path / "returns.npy"), rtol=1e-5)
 
 
 if __name__ == "__main__":
