@@ -3,6 +3,7 @@
     python experiments/run.py --list                          # every experiment, job and command
     python experiments/run.py ch5-scaling --budget-s 540      # run what is not finished yet
     python experiments/run.py ch5-scaling --only snowflake-c20 --total-steps 2000000
+    python experiments/run.py ch6-walker --parallel 2            # two jobs at once on one GPU
     python experiments/report.py                              # docs/results.md from the results
 
 A job is one train.py run (three seeds vmapped in one jit) and the eval.py tables that belong to
@@ -25,6 +26,7 @@ experiments/results-smoke/ (a check of the pipeline, never a result).
 from __future__ import annotations
 
 import argparse
+import concurrent.futures
 import dataclasses
 import datetime
 import json
@@ -147,10 +149,10 @@ def resumable(job: Job, run_dir: pathlib.Path, total_steps: int, scale: str) -> 
 STOP_GRACE_S = 90.0  # before the budget ends, train.py is asked to checkpoint and stop
 
 
-def _train(cmd: list[str], log, budget: float):
+def _train(cmd: list[str], log, budget: float, env: dict | None = None):
     """Run train.py for at most `budget` seconds: SIGTERM STOP_GRACE_S before the end (train.py
     finishes its update, checkpoints and exits), a kill at the end. Its exit code, or "stopped"."""
-    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT)
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT, env=env)
     try:
         return proc.wait(timeout=max(1.0, budget - STOP_GRACE_S))
     except subprocess.TimeoutExpired:
@@ -210,7 +212,7 @@ def run_job(exp: str, job: Job, args) -> dict:
     budget = max(1.0, args.deadline - started)
     print(f"[{exp}/{job.name}] {' '.join(cmd[1:])}", flush=True)
     with open(results / "train.log", "a" if resumed else "w") as log:  # a resumed job's log goes on
-        rc = _train(cmd, log, budget)
+        rc = _train(cmd, log, budget, job_environment(args.parallel))
     wall = time.time() - started + earlier_wall
     seeds = sorted(run_dir.glob("seed_*/progress.csv"))
     for csv in seeds:
@@ -253,6 +255,16 @@ def run_job(exp: str, job: Job, args) -> dict:
     return meta
 
 
+def job_environment(parallel: int) -> dict:
+    """The environment of a train.py process when `parallel` jobs share the machine's GPUs: each
+    preallocates its share of their memory (JAX's default takes 75% for one process) unless
+    XLA_PYTHON_CLIENT_MEM_FRACTION is set already."""
+    env = dict(os.environ)
+    if parallel > 1:
+        env.setdefault("XLA_PYTHON_CLIENT_MEM_FRACTION", f"{0.9 / parallel:.3f}")
+    return env
+
+
 def pack(out: pathlib.Path, scale: str, runs: pathlib.Path = ROOT / "experiments/runs") -> None:
     """experiments/runs/SCALE as a .tgz without the checkpoint folders (see the module docstring)."""
     if not (runs / scale).is_dir():
@@ -293,7 +305,12 @@ def main(argv=None) -> int:
     p.add_argument("--scale", choices=["full", "smoke"], default="full")
     p.add_argument("--rerun", action="store_true", help="run finished jobs again")
     p.add_argument("--pack", metavar="TGZ", help="write the run folders without checkpoints to TGZ and exit")
+    p.add_argument(
+        "--parallel", type=int, default=1, help="jobs run at once, sharing the GPU (for jobs too small to fill it)"
+    )
     args = p.parse_args(argv)
+    if args.parallel < 1:
+        p.error(f"--parallel must be >= 1, got {args.parallel}")
     if args.pack:
         pack(pathlib.Path(args.pack), args.scale)
         return 0
@@ -309,18 +326,24 @@ def main(argv=None) -> int:
         return 0
     args.deadline = time.time() + args.budget_s
     os.environ.setdefault("PYTHONUNBUFFERED", "1")
-    ran = 0
-    for exp in chosen:
-        for job in EXPERIMENTS[exp]:
-            if args.only is not None and job.name not in args.only:
-                continue
-            if not args.rerun and _finished(exp, job, args.scale):
-                continue
-            if time.time() > args.deadline - 30:
-                print("budget spent; run again to continue", flush=True)
-                return 0
-            run_job(exp, job, args)
-            ran += 1
+    todo = [
+        (exp, job)
+        for exp in chosen
+        for job in EXPERIMENTS[exp]
+        if (args.only is None or job.name in args.only) and (args.rerun or not _finished(exp, job, args.scale))
+    ]
+
+    def start(item) -> bool:
+        if time.time() > args.deadline - 30:
+            return False
+        run_job(*item, args)
+        return True
+
+    # Jobs in order, `parallel` at a time (threads that wait on train.py processes).
+    with concurrent.futures.ThreadPoolExecutor(args.parallel) as pool:
+        ran = sum(pool.map(start, todo))
+    if ran < len(todo):
+        print(f"budget spent with {len(todo) - ran} job(s) not started; run again to continue", flush=True)
     print(f"{ran} job(s) run", flush=True)
     return 0
 

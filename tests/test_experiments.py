@@ -5,6 +5,7 @@ import json
 import pathlib
 import shutil
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -129,3 +130,23 @@ def test_train_is_asked_to_stop_before_the_budget_ends(tmp_path, monkeypatch, ha
         rc = run._train([sys.executable, "-c", script], log, budget=3.0)
     assert rc == ("stopped" if handles else "killed")
     assert ("asked to stop" in (tmp_path / "log").read_text()) == handles
+
+
+def test_parallel_jobs_run_at_once_each_with_its_share_of_gpu_memory(monkeypatch):
+    spans = {}
+
+    def fake_job(exp, job, args):
+        start = time.monotonic()
+        time.sleep(0.5)
+        spans[job.name] = (start, time.monotonic())
+
+    monkeypatch.setattr(run, "run_job", fake_job)
+    monkeypatch.setattr(run, "_finished", lambda *a: False)
+    assert run.main(["ch6-walker", "--parallel", "2", "--budget-s", "100"]) == 0
+    (a0, a1), (b0, b1) = spans["amorpheus"], spans["smp"]
+    assert a0 < b1 and b0 < a1  # the two jobs overlapped
+    monkeypatch.delenv("XLA_PYTHON_CLIENT_MEM_FRACTION", raising=False)
+    assert run.job_environment(2)["XLA_PYTHON_CLIENT_MEM_FRACTION"] == "0.450"
+    assert "XLA_PYTHON_CLIENT_MEM_FRACTION" not in run.job_environment(1)
+    with pytest.raises(SystemExit):
+        run.main(["ch6-walker", "--parallel", "0"])
