@@ -16,7 +16,7 @@ walker() {
     timeout 150 python3 bench/env_throughput.py --sets walker++ --batch 4096 --physics fast \
         --horizon 300 --c-steps 10 --out "$out/$1.jsonl" 2>&1 | quiet
 }
-td3() { timeout 170 python3 bench/td3_cost.py --preset amorpheus-walker++ --unroll 1 --repeats 10 2>&1 | quiet > "$out/$1.jsonl"; }
+td3() { timeout 170 python3 bench/td3_cost.py --preset amorpheus-walker++ --unroll 1 --repeats 40 2>&1 | quiet > "$out/$1.jsonl"; }
 stamp walker alone
 walker walker_alone
 stamp walker pair
