@@ -20,6 +20,7 @@ import amorph.xla_flags  # noqa: F401  (first: a CPU flag MJX needs must be set 
 # isort: split
 import argparse
 import csv
+import functools
 import json
 import os
 import pathlib
@@ -55,9 +56,7 @@ def policy_for(run_dir, targets, episodes: int, episode_length: int | None):
     config = checkpoint.read_config(run_dir)
     if config.seeds > 1:
         raise ValueError(f"{run_dir} holds {config.seeds} seeds; evaluate its seed_* folders")
-    # The run's own device count (its saved state has that leading axis); no devices are needed
-    # to read it: a run trained on several GPUs evaluates on one, or on a CPU.
-    runner = train.lifted(config if config.devices else train.resolve_devices(config))
+    runner = _runner(config)
     trained_nodes = runner.learner.env.max_nodes
     largest = max(envs.load(t).num_nodes for t in morphologies.resolve(targets))
     if config.policy.kind == "mlp" and largest > trained_nodes:
@@ -73,8 +72,27 @@ def policy_for(run_dir, targets, episodes: int, episode_length: int | None):
         max_nodes=trained_nodes if config.policy.kind == "mlp" else None,
     )
     policy = make_policy(config.policy, GraphSpec.from_env(env, config.policy.topology))
-    state = runner.replica(checkpoint.learner_fields(checkpoint.restore_learner(run_dir, runner.abstract())))
+    saved = (checkpoint.manager(run_dir).latest_step(), checkpoint.latest_portable(run_dir))
+    state = _learner_state(run_dir.resolve(), saved, config)
     return config, env, policy, state.params["policy"], runner.learner.policy_input(state)
+
+
+@functools.cache
+def _runner(config):
+    """The run's learner lifted as it trained: its own device count (the saved state has that
+    leading axis; no devices are needed to read it, so a run trained on several GPUs evaluates on
+    one, or on a CPU)."""
+    return train.lifted(config if config.devices else train.resolve_devices(config))
+
+
+@functools.cache
+def _learner_state(run_dir: pathlib.Path, saved: tuple, config):
+    """One replica of the learner state of the run's newest save (`saved`: its newest checkpoint
+    and export steps, so a later save is read anew), read once per process: the table and the
+    pictures share it."""
+    runner = _runner(config)
+    state = checkpoint.restore_learner(run_dir, runner.abstract())
+    return runner.replica(checkpoint.learner_fields(state))
 
 
 def evaluate_run(run_dir, targets, episodes: int, stochastic: bool, episode_length: int | None, seed: int):
