@@ -6,12 +6,8 @@
 # Each measurement runs alone (filling the compilation cache), then as two processes started
 # together (each preallocating 45% of the GPU's memory); their long timed sections overlap, and
 # the sum of the pair's rates against the lone rate is the gain.
-set -u
-out=${OUT:-bench/out}
-mkdir -p "$out"
-stamp() { echo "== $(date +%T) $*" | tee -a "$out/steps.log"; }
-quiet() { grep --line-buffered -v "import warp\|mujoco_warp"; }
-nvidia-smi --query-gpu=name --format=csv,noheader | tee "$out/card.txt"
+. "$(dirname "$0")/gpu_common.sh"
+card | tee "$out/card.txt"
 walker() {
     timeout 150 python3 bench/env_throughput.py --sets walker++ --batch 4096 --physics fast \
         --horizon 300 --c-steps 10 --out "$out/$1.jsonl" 2>&1 | quiet

@@ -8,15 +8,14 @@
 # and the next call names .carry in `carry`. Calls chained on one warm machine (the device keeps
 # ignored files between calls) continue a job from its whole checkpoint, a TD3 job's replay
 # buffer included; a fresh machine continues from the portable exports.
-set -u
-out=${OUT:-bench/out}
-mkdir -p "$out" experiments/runs
+. "$(dirname "$0")/gpu_common.sh"
+mkdir -p experiments/runs
 # --keep-newer-files: on a machine still warm from an earlier call, what that call wrote (logs, and
 # the checkpoints a TD3 job needs to continue with its replay buffer) is newer and stays.
 [ -f .carry/runs.tgz ] && tar --keep-newer-files -xzf .carry/runs.tgz -C experiments/runs 2>/dev/null
 ls .carry/jaxcache.tgz.part-* > /dev/null 2>&1 && cat .carry/jaxcache.tgz.part-* | tar --keep-newer-files -xzf - -C /tmp 2>/dev/null
-nvidia-smi --query-gpu=name --format=csv,noheader | tee "$out/card.txt"
-python3 experiments/run.py "$@" 2>&1 | grep --line-buffered -v "import warp\|mujoco_warp"
+card | tee "$out/card.txt"
+python3 experiments/run.py "$@" 2>&1 | quiet
 python3 experiments/run.py --pack "$out/runs.tgz"
 tar -czf "$out/results.tgz" experiments/results
 tar -czf /tmp/jaxcache.tgz -C /tmp jaxcache 2>/dev/null

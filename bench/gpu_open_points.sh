@@ -7,12 +7,8 @@
 # 2. the TD3 gradient loop alone with XLA's default command buffers and with while loops and
 #    conditionals captured as CUDA graphs too (bench/td3_cost.py; the loop is launch-bound).
 #    60 s each did not cover its compilation on a cold machine (seventh session).
-set -u
-out=${OUT:-bench/out}
-mkdir -p "$out"
-stamp() { echo "== $(date +%T) $*" | tee -a "$out/steps.log"; }
-quiet() { grep --line-buffered -v "import warp\|mujoco_warp"; }
-nvidia-smi --query-gpu=name --format=csv,noheader | tee "$out/card.txt"
+. "$(dirname "$0")/gpu_common.sh"
+card | tee "$out/card.txt"
 stamp centipede_20 at 3072
 timeout 200 python3 bench/env_throughput.py --sets centipede_20 --batch 3072 --physics fast \
     --horizon 20 --c-steps 300 --out "$out/sweep.jsonl" 2>&1 | quiet
