@@ -160,12 +160,13 @@ def restore_learner(run_dir: pathlib.Path, like):
     run folder's newest save: its portable export where that is as new as its checkpoint (a few MB
     to read), else the whole checkpoint. For evaluating: the environments (and any replay buffer)
     are those of `like`, the shapes alone where `like` is `Lifted.abstract()`."""
-    exact, portable = manager(run_dir).latest_step(), latest_portable(run_dir)
+    mngr = manager(run_dir)
+    exact, portable = mngr.latest_step(), latest_portable(run_dir)
     if portable is not None and (exact is None or portable >= exact):
         return restore_portable(run_dir, like)
     if exact is None:
         raise FileNotFoundError(f"{run_dir}: no complete checkpoint (or portable export) to restore")
-    return restore(manager(run_dir), like)
+    return restore(mngr, like)
 
 
 def learner_fields(state):
