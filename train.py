@@ -81,7 +81,11 @@ def _compile_update_meanwhile(runner, like) -> concurrent.futures.Future:
     it would have; nothing else changes. `like`: the state's shapes where known (None: traced
     in the thread)."""
     pool = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="compile-update")
-    future = pool.submit(lambda: runner.update().lower(runner.abstract() if like is None else like).compile())
+
+    def compile_update():  # for the state as `place` puts it
+        return runner.update().lower(runner.placed(runner.abstract() if like is None else like)).compile()
+
+    future = pool.submit(compile_update)
     pool.shutdown(wait=False)
     return future
 
@@ -205,7 +209,8 @@ def _restore(runner, managers, dirs, like):
     checkpoints (or they are older), the portable export with fresh environments."""
     source = checkpoint.resume_source(dirs)
     if source == "checkpoint":
-        return runner.stack_seeds([checkpoint.restore(m, runner.seed_slice(like, i)) for i, m in enumerate(managers)])
+        parts = [checkpoint.restore(m, runner.seed_slice(like, i)) for i, m in enumerate(managers)]
+        return runner.place(runner.stack_seeds(parts))
     if source is None:
         raise FileNotFoundError(f"{managers[0].directory}: no complete checkpoint (or portable export) to restore")
     fresh = runner.init()
@@ -217,7 +222,7 @@ def _restore(runner, managers, dirs, like):
         + (" and an empty replay buffer" if hasattr(fresh, "replay") else ""),
         flush=True,
     )
-    return runner.stack_seeds(parts)
+    return runner.place(runner.stack_seeds(parts))
 
 
 def _first(x) -> int:

@@ -13,7 +13,8 @@ class RunLogger:
     """One run folder's logs. `losses` names the learner's scalar metrics to record; `shown` the
     two of them on the progress line; `echo` False keeps the terminal quiet (multi-seed runs
     print one line for all seeds with `line`). A resumed run keeps its CSV rows up to
-    `from_update`, the update it resumed from."""
+    `from_update`, the update it resumed from; a CSV written with other columns (an older
+    version's) is rewritten with these, a column it lacked left empty (nan)."""
 
     def __init__(
         self,
@@ -30,18 +31,21 @@ class RunLogger:
         self.names = morphologies
         self.losses, self.shown, self.echo = tuple(losses), tuple(shown), echo
         self.csv_path = self.dir / "progress.csv"
-        self.columns = ["update", "env_steps", "steps_per_s", "mean_return", "step_reward"]
-        self.columns += [f"return/{n}" for n in morphologies]
+        self.columns = ["update", "env_steps", "steps_per_s", "mean_return", "mean_length", "step_reward"]
+        self.columns += [f"return/{n}" for n in morphologies] + [f"length/{n}" for n in morphologies]
         self.columns += list(self.losses)
         if not (resume and self.csv_path.exists()):
             with self.csv_path.open("w", newline="") as f:
                 csv.writer(f).writerow(self.columns)
-        elif from_update is not None:  # rows logged after the restored update are redone: drop them
+        else:
             with self.csv_path.open(newline="") as f:
-                rows = list(csv.reader(f))
-            kept = [r for r in rows[1:] if r and int(float(r[0])) <= from_update]
+                rows = list(csv.DictReader(f))
+            if from_update is not None:  # rows logged after the restored update are redone: drop them
+                rows = [r for r in rows if int(float(r["update"])) <= from_update]
             with self.csv_path.open("w", newline="") as f:
-                csv.writer(f).writerows([rows[0], *kept])
+                writer = csv.DictWriter(f, self.columns, restval="nan", extrasaction="ignore")
+                writer.writeheader()
+                writer.writerows(rows)
         from tensorboardX import SummaryWriter  # noqa: PLC0415
 
         self.tb = SummaryWriter(str(self.dir / "tensorboard"))
@@ -53,17 +57,19 @@ class RunLogger:
         rate = 0.0 if self.last_steps is None else (env_steps - self.last_steps) / max(now - self.last_time, 1e-9)
         self.last_time, self.last_steps = now, env_steps
         returns = np.asarray(metrics["episode_return"])
-        episodes = np.asarray(metrics["episodes"])
-        seen = episodes > 0
+        lengths = np.asarray(metrics["episode_length"])
+        seen = np.asarray(metrics["episodes"]) > 0
         row = {
             "update": update,
             "env_steps": env_steps,
             "steps_per_s": rate,
             "mean_return": float(returns[seen].mean()) if seen.any() else float("nan"),
+            "mean_length": float(lengths[seen].mean()) if seen.any() else float("nan"),
             "step_reward": float(np.mean(metrics["step_reward"])),
         }
-        for name, value, ok in zip(self.names, returns, seen, strict=True):
-            row[f"return/{name}"] = float(value) if ok else float("nan")
+        for name, ret, length, ok in zip(self.names, returns, lengths, seen, strict=True):
+            row[f"return/{name}"] = float(ret) if ok else float("nan")
+            row[f"length/{name}"] = float(length) if ok else float("nan")
         for key in self.losses:
             row[key] = float(metrics[key])
         with self.csv_path.open("a", newline="") as f:
@@ -84,15 +90,17 @@ class RunLogger:
 
         data = np.genfromtxt(self.csv_path, delimiter=",", names=True, deletechars="")
         data = np.atleast_1d(data)
-        fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 4))
+        fig, (ax, lx, bx) = plt.subplots(1, 3, figsize=(14, 4))
         for name in self.names:
             ax.plot(data["env_steps"], data[f"return/{name}"], ".-", label=name)
-        ax.set_xlabel("environment steps")
+            lx.plot(data["env_steps"], data[f"length/{name}"], ".-", label=name)
         ax.set_ylabel("episode return")
         ax.legend(fontsize=8)
+        lx.set_ylabel("episode length (control steps)")
         bx.plot(data["env_steps"], data["step_reward"])
-        bx.set_xlabel("environment steps")
         bx.set_ylabel("mean reward per control step")
+        for axis in (ax, lx, bx):
+            axis.set_xlabel("environment steps")
         fig.tight_layout()
         out = self.dir / "learning_curve.png"
         fig.savefig(out, dpi=100)
@@ -101,10 +109,11 @@ class RunLogger:
 
 
 def line(row: dict, shown: tuple[str, ...], note: str = "") -> str:
-    """The progress line: update, steps, steps/s, mean return, reward per step, two loss metrics."""
+    """The progress line: update, steps, steps/s, mean return and episode length, reward per step,
+    two loss metrics."""
     text = (
         f"update {row['update']:5d}  steps {row['env_steps']:>10,d}  {row['steps_per_s']:9.0f} steps/s  "
-        f"return {row['mean_return']:9.1f}  reward/step {row['step_reward']:7.3f}"
+        f"return {row['mean_return']:9.1f}  length {row['mean_length']:6.1f}  reward/step {row['step_reward']:7.3f}"
     )
     for key in shown:
         text += f"  {key} {row[key]:.4g}"

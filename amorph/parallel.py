@@ -56,10 +56,26 @@ class Lifted:
             state = self._init_device(0)
         else:
             state = jax.vmap(self._init_device)(jnp.arange(self.devices))
-        state = jax.tree.map(lambda x: jnp.array(x, copy=True), state)
-        if self.devices > 1:
-            state = jax.device_put(state, NamedSharding(self.mesh, P(DEVICE_AXIS)))
-        return state
+        return self.place(jax.tree.map(lambda x: jnp.array(x, copy=True), state))
+
+    def sharding(self) -> jax.sharding.Sharding:
+        """Where a state lives: the first local device, or split over the mesh's device axis."""
+        if self.devices == 1:
+            return jax.sharding.SingleDeviceSharding(jax.local_devices()[0])
+        return NamedSharding(self.mesh, P(DEVICE_AXIS))
+
+    def place(self, state):
+        """Every leaf committed to `sharding()`, as `update` returns them. A fresh, a restored and an
+        updated state then share one compiled update: jit compiles anew for every mix of committed
+        and uncommitted leaves (a restored checkpoint holds both), and each mix is its own program
+        in the persistent compilation cache."""
+        return jax.device_put(state, self.sharding())
+
+    def placed(self, shapes):
+        """`shapes` (e.g. `abstract()`) with `sharding()`: what `place` makes of a state, to compile
+        the update ahead of time."""
+        where = self.sharding()
+        return jax.tree.map(lambda x: jax.ShapeDtypeStruct(x.shape, x.dtype, sharding=where), shapes)
 
     def abstract(self):
         """Shapes and dtypes of `init()` (for restoring a checkpoint) without computing it."""
@@ -95,10 +111,7 @@ class Lifted:
         if len(parts) == 1:
             return parts[0]
         axis = 0 if self.devices == 1 else 1
-        stacked = jax.tree.map(lambda *xs: jnp.stack(xs, axis), *parts)
-        if self.devices > 1:
-            stacked = jax.device_put(stacked, NamedSharding(self.mesh, P(DEVICE_AXIS)))
-        return stacked
+        return self.place(jax.tree.map(lambda *xs: jnp.stack(xs, axis), *parts))
 
     def replica(self, tree):
         """One device's copy of a replicated part of the state (parameters, normaliser)."""

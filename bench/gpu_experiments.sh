@@ -1,18 +1,20 @@
 #!/usr/bin/env bash
 # experiments/run.py on the device, continuing from what earlier sessions brought back:
 #   bench/gpu_experiments.sh ch5-scaling --only snowflake-c20 --budget-s 330
-# Reads, where present, .carry/runs.tgz (run folders without checkpoints: logs and portable
-# exports) and .carry/jaxcache.tgz.part-* (the compilation cache); writes OUT/runs.tgz,
-# OUT/results.tgz (experiments/results) and, up to 30 MB, the cache in 15 MB parts. Then, here:
-#   tar -xzf runs.tgz -C experiments/runs; tar -xzf results.tgz; cp runs.tgz jaxcache.tgz.part-* .carry/
-# and the next call names .carry in `carry`. Calls chained on one warm machine (the device keeps
-# ignored files between calls) continue a job from its whole checkpoint, a TD3 job's replay
-# buffer included; a fresh machine continues from the portable exports.
+# Reads, where present, experiments/resume.tgz (committed: the partial jobs' run folders without
+# checkpoints, i.e. logs, job records and portable exports) and .carry/jaxcache.tgz.part-* (the
+# compilation cache, carried within a session); writes OUT/runs.tgz, OUT/results.tgz
+# (experiments/results) and, up to 30 MB, the cache in 15 MB parts. Then, here:
+#   tar -xzf runs.tgz -C experiments/runs; tar -xzf results.tgz; cp runs.tgz experiments/resume.tgz
+# and commit both, so that a later session (whose checkout holds no ignored files) continues the
+# jobs. Calls chained on one warm machine (the device keeps ignored files between calls) continue
+# a job from its whole checkpoint, a TD3 job's replay buffer included; a fresh machine continues
+# from the portable exports.
 . "$(dirname "$0")/gpu_common.sh"
 mkdir -p experiments/runs
 # --keep-newer-files: on a machine still warm from an earlier call, what that call wrote (logs, and
 # the checkpoints a TD3 job needs to continue with its replay buffer) is newer and stays.
-[ -f .carry/runs.tgz ] && tar --keep-newer-files -xzf .carry/runs.tgz -C experiments/runs 2>/dev/null
+[ -f experiments/resume.tgz ] && tar --keep-newer-files -xzf experiments/resume.tgz -C experiments/runs 2>/dev/null
 ls .carry/jaxcache.tgz.part-* > /dev/null 2>&1 && cat .carry/jaxcache.tgz.part-* | tar --keep-newer-files -xzf - -C /tmp 2>/dev/null
 card | tee "$out/card.txt"
 python3 experiments/run.py "$@" 2>&1 | quiet
@@ -22,4 +24,4 @@ tar -czf /tmp/jaxcache.tgz -C /tmp jaxcache 2>/dev/null
 if [ "$(stat -c %s /tmp/jaxcache.tgz 2>/dev/null || echo 0)" -lt 30000000 ]; then
     split -b 15000000 /tmp/jaxcache.tgz "$out/jaxcache.tgz.part-"
 fi
-tail -n 3 experiments/runs/full/*/*/progress.csv experiments/runs/full/*/*/seed_*/progress.csv 2>/dev/null
+tail -n 3 experiments/runs/full/*/*/seed_*/progress.csv 2>/dev/null || true

@@ -13,11 +13,13 @@ progress CSVs per seed, eval.json files and meta.json (command, card, date, wall
 whether the run reached its planned steps). A job that already finished is skipped; one that ran
 out of the budget keeps what it logged and is marked partial, so every session adds results. A
 partial job whose run folder is still there (a later call on the same machine) resumes from its
-last checkpoint (every CHECKPOINT_EVERY updates); its wall time adds up over the calls. To go on
-on another machine, `--pack runs.tgz` writes the run folders without their checkpoints (logs and
-the portable exports of the learners: a few MB); unpacked into experiments/runs/ there, a partial
-job continues from its export with fresh environments (and TD3 with an empty replay buffer), which
-its meta.json records.
+last checkpoint (every CHECKPOINT_EVERY updates); its wall time adds up over the calls. The run
+folder holds the job's own record (JOB_RECORD, its log), of which results/ gets copies, so a
+working tree that brings older copies of results/ (a device call re-sends the checkout) changes
+nothing. To go on on another machine, `--pack runs.tgz` writes the run folders without their
+checkpoints (logs, records and the portable exports of the learners: a few MB); unpacked into
+experiments/runs/ there, a partial job continues from its export with fresh environments (and TD3
+with an empty replay buffer), which its record lists call by call.
 
 `--scale smoke` shrinks every job to a few updates on a handful of environments and writes to
 experiments/results-smoke/ (a check of the pipeline, never a result).
@@ -42,6 +44,7 @@ import time
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 SEEDS = 3
 CHECKPOINT_EVERY = 20  # updates; a job stopped by the budget resumes from its last checkpoint
+JOB_RECORD = "job.json"  # in the run folder: the job's meta.json as it stands (copied to results/)
 CENTIPEDES = (6, 8, 12, 20)
 TRANSFER = (6, 8, 10, 12, 14, 18, 20)  # zero-shot sizes of figure 5.8
 
@@ -195,39 +198,41 @@ def run_job(exp: str, job: Job, args) -> dict:
     planned = command(job, run_dir.relative_to(ROOT), steps, args.scale)  # train.py runs in ROOT
     # A job stopped by the budget continues from its checkpoint on the same machine (a later
     # call), or from its portable export where its folder was carried without the checkpoints
-    # (which, for thousands of environments, are too large to move; see --pack).
-    before = json.loads((results / "meta.json").read_text()) if (results / "meta.json").exists() else {}
-    resumed = before.get("status") != "finished" and resumable(job, run_dir, steps, args.scale)
-    resumes = before.get("resumes", []) if resumed else []
+    # (which, for thousands of environments, are too large to move; see --pack). The job's own
+    # record (JOB_RECORD, its log) lives in the run folder, which travels with the job; the copies
+    # in results/ are what a call hands back, and a call's working tree may hold older ones.
+    record = run_dir / JOB_RECORD
+    before = json.loads(record.read_text()) if record.exists() else {}
+    resumed = before.get("status") == "partial" and resumable(job, run_dir, steps, args.scale)
     if resumed:
         cmd = [sys.executable, "train.py", "--resume", str(run_dir.relative_to(ROOT))]
-        earlier_wall = float(before.get("train_wall_s", 0.0))
-        resumes = [*resumes, _resume_kind(run_dir)]
+        resumes = [*before.get("resumes", []), _resume_kind(run_dir)]
+        calls = before.get("calls", [])
     else:
         if run_dir.exists():
             shutil.rmtree(run_dir)
-        cmd, earlier_wall = planned, 0.0
-    results.mkdir(parents=True, exist_ok=True)
+        cmd, resumes, calls = planned, [], []
+    run_dir.mkdir(parents=True, exist_ok=True)
     started = time.time()
     budget = max(1.0, args.deadline - started)
     print(f"[{exp}/{job.name}] {' '.join(cmd[1:])}", flush=True)
-    with open(results / "train.log", "a" if resumed else "w") as log:  # a resumed job's log goes on
+    with open(run_dir / "train.log", "a" if resumed else "w") as log:  # a resumed job's log goes on
         rc = _train(cmd, log, budget, job_environment(args.parallel))
-    wall = time.time() - started + earlier_wall
     seeds = sorted(run_dir.glob("seed_*/progress.csv"))
-    for csv in seeds:
-        shutil.copy(csv, results / f"{csv.parent.name}.csv")
     done = min((_env_steps(c) for c in seeds), default=0)
+    call = {"date": datetime.date.today().isoformat(), "device": _device(), "wall_s": round(time.time() - started, 1)}
+    calls = [*calls, {**call, "env_steps": done}]
     meta = {
         "experiment": exp,
         "job": job.name,
         "command": " ".join(["python", *planned[1:]]),
         "resumed": resumed,
         "resumes": resumes,  # how each resume of this job continued
-        "device": _device(),
-        "date": datetime.date.today().isoformat(),
+        "calls": calls,  # every invocation that trained this job: date, card, wall time, steps reached
+        "device": " + ".join(dict.fromkeys(c["device"] for c in calls)),
+        "date": call["date"],
         "scale": args.scale,
-        "train_wall_s": round(wall, 1),
+        "train_wall_s": round(sum(c["wall_s"] for c in calls), 1),
         "train_exit": rc,
         "planned_steps": steps,
         "env_steps": done,
@@ -235,24 +240,37 @@ def run_job(exp: str, job: Job, args) -> dict:
         "evals": {},
     }
     if meta["status"] == "finished":
-        for ev in job.evals:
-            out = results / f"eval-{ev.name}"
-            episodes = ("--episodes", "2" if args.scale == "smoke" else "100")
-            ecmd = [sys.executable, "eval.py", *map(str, [p.parent for p in seeds]), *ev.args, *episodes]
-            ecmd += ["--out", str(out)]
-            t0 = time.time()
-            left = max(1.0, args.deadline - t0)
-            try:
-                proc = subprocess.run(ecmd, check=False, cwd=ROOT, capture_output=True, text=True, timeout=left)
-                erc = proc.returncode
-                (out / "eval.log").parent.mkdir(parents=True, exist_ok=True)
-                (out / "eval.log").write_text(proc.stdout + proc.stderr)
-            except subprocess.TimeoutExpired:
-                erc = "timeout"
-            meta["evals"][ev.name] = {"exit": erc, "wall_s": round(time.time() - t0, 1), "args": list(ev.args)}
-    (results / "meta.json").write_text(json.dumps(meta, indent=2) + "\n")
+        meta["evals"] = _evaluate(job, seeds, results, args)
+    record.write_text(json.dumps(meta, indent=2) + "\n")
+    results.mkdir(parents=True, exist_ok=True)
+    for csv in seeds:
+        shutil.copy(csv, results / f"{csv.parent.name}.csv")
+    shutil.copy(run_dir / "train.log", results / "train.log")
+    shutil.copy(record, results / "meta.json")
+    wall = meta["train_wall_s"]
     print(f"[{exp}/{job.name}] {meta['status']}: {done:,} env steps per seed in {wall:.0f} s", flush=True)
     return meta
+
+
+def _evaluate(job: Job, seeds: list[pathlib.Path], results: pathlib.Path, args) -> dict:
+    """The job's eval.py tables, each into results/eval-NAME/; their exit codes and wall times."""
+    evals = {}
+    for ev in job.evals:
+        out = results / f"eval-{ev.name}"
+        episodes = ("--episodes", "2" if args.scale == "smoke" else "100")
+        ecmd = [sys.executable, "eval.py", *map(str, [p.parent for p in seeds]), *ev.args, *episodes]
+        ecmd += ["--out", str(out)]
+        t0 = time.time()
+        left = max(1.0, args.deadline - t0)
+        try:
+            proc = subprocess.run(ecmd, check=False, cwd=ROOT, capture_output=True, text=True, timeout=left)
+            erc = proc.returncode
+            (out / "eval.log").parent.mkdir(parents=True, exist_ok=True)
+            (out / "eval.log").write_text(proc.stdout + proc.stderr)
+        except subprocess.TimeoutExpired:
+            erc = "timeout"
+        evals[ev.name] = {"exit": erc, "wall_s": round(time.time() - t0, 1), "args": list(ev.args)}
+    return evals
 
 
 def job_environment(parallel: int) -> dict:

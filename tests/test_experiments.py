@@ -1,5 +1,6 @@
 """experiments/: every job's command is a valid train.py configuration; the report's numbers by hand."""
 
+import argparse
 import dataclasses
 import json
 import pathlib
@@ -150,3 +151,38 @@ def test_parallel_jobs_run_at_once_each_with_its_share_of_gpu_memory(monkeypatch
     assert "XLA_PYTHON_CLIENT_MEM_FRACTION" not in run.job_environment(1)
     with pytest.raises(SystemExit):
         run.main(["ch6-walker", "--parallel", "0"])
+
+
+def test_a_job_keeps_its_record_in_its_run_folder_across_calls(tmp_path, monkeypatch):
+    """Each call's working tree may carry older results/ copies (a device re-sends the checkout):
+    the job's record and log in its run folder decide how it goes on and add up over the calls."""
+    monkeypatch.setattr(run, "ROOT", tmp_path)
+    calls = []
+
+    def fake_train(cmd, log, budget, env=None):
+        folder = tmp_path / cmd[cmd.index("--resume" if "--resume" in cmd else "--run-dir") + 1]
+        calls.append(cmd)
+        log.write(f"call {len(calls)}\n")
+        for seed in range(run.SEEDS):
+            csv = folder / f"seed_{seed}" / "progress.csv"
+            csv.parent.mkdir(parents=True, exist_ok=True)
+            rows = [f"{u},{u * 100}" for u in range(1, 1 + 3 * len(calls))]
+            csv.write_text("update,env_steps\n" + "\n".join(rows) + "\n")
+        return "stopped"
+
+    monkeypatch.setattr(run, "_train", fake_train)
+    monkeypatch.setattr(run, "_device", lambda: "card")
+    monkeypatch.setattr(run, "resumable", lambda job, run_dir, steps, scale: (run_dir / "seed_0").is_dir())
+    monkeypatch.setattr(run, "_resume_kind", lambda run_dir: "checkpoint")
+    args = argparse.Namespace(scale="full", total_steps=None, deadline=time.time() + 60, parallel=1)
+    job = run.EXPERIMENTS["ch5-scaling"][0]
+    first = run.run_job("ch5-scaling", job, args)
+    results = run.results_dir("ch5-scaling", job, "full")
+    (results / "meta.json").write_text(json.dumps({**first, "status": "finished", "train_wall_s": 999.0}))
+    (results / "train.log").write_text("an older run's log\n")  # what a re-sent checkout holds
+    second = run.run_job("ch5-scaling", job, args)
+    assert "--run-dir" in calls[0] and "--resume" in calls[1]
+    assert second["resumes"] == ["checkpoint"] and [c["env_steps"] for c in second["calls"]] == [300, 600]
+    assert second["train_wall_s"] == pytest.approx(sum(c["wall_s"] for c in second["calls"]))
+    assert (results / "train.log").read_text() == "call 1\ncall 2\n"
+    assert json.loads((results / "meta.json").read_text()) == second and second["device"] == "card"

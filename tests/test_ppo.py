@@ -1,5 +1,6 @@
 """PPO: GAE, the clipped objective, the normaliser, config errors, checkpoints and exact resume."""
 
+import csv
 import dataclasses
 import os
 import pathlib
@@ -7,6 +8,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import types
 
 import jax
 import jax.numpy as jnp
@@ -16,8 +18,10 @@ from conftest import _CACHE, tiny_config
 
 import train
 from amorph import checkpoint
+from amorph.algos.common import episode_metrics
 from amorph.algos.ppo import PPOConfig, clipped_surrogate, compute_gae, gaussian_logp
 from amorph.config import Config, from_args, parser
+from amorph.logging import RunLogger
 from amorph.models import PolicyConfig
 from amorph.normalizer import Normalizer
 
@@ -57,6 +61,46 @@ def test_gaussian_logp_by_hand_and_masked():
     logp = gaussian_logp(jnp.array([[0.5, 9.0]]), jnp.zeros((1, 2)), jnp.full((1, 2), 0.1), jnp.array([[True, False]]))
     expected = -0.5 * (0.5 / np.exp(0.1)) ** 2 - 0.1 - 0.5 * np.log(2 * np.pi)
     np.testing.assert_allclose(float(logp[0]), expected, rtol=1e-6)
+
+
+def test_episode_metrics_by_hand():
+    """Per morphology: finished episodes, their mean return and length, the mean reward per step."""
+    env = types.SimpleNamespace(morphologies=["a", "b"], morph_id=np.array([0, 0, 1]))
+    done = jnp.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]])  # [T=3, B=3]
+    final_return = jnp.array([[10.0, 7.0, 7.0], [7.0, 20.0, 7.0], [30.0, 7.0, 7.0]])
+    final_length = jnp.array([[4.0, 9.0, 9.0], [9.0, 8.0, 9.0], [2.0, 9.0, 9.0]])
+    reward = jnp.arange(9.0).reshape(3, 3)
+    m = episode_metrics(env, done, final_return, final_length, reward)
+    np.testing.assert_allclose(m["episodes"], [3.0, 0.0])
+    np.testing.assert_allclose(m["episode_return"], [20.0, 0.0])  # (10 + 20 + 30) / 3; none ended in b
+    np.testing.assert_allclose(m["episode_length"], [14 / 3, 0.0])  # (4 + 8 + 2) / 3
+    np.testing.assert_allclose(m["step_reward"], [(0 + 1 + 3 + 4 + 6 + 7) / 6, (2 + 5 + 8) / 3])
+
+
+def test_a_resumed_log_takes_an_older_csv_into_its_columns(tmp_path):
+    """A run resumed by a newer version whose CSV has more columns: old rows kept (new columns
+    empty), rows after the restored update dropped, new rows in the new layout."""
+    (tmp_path / "progress.csv").write_text(
+        "update,env_steps,steps_per_s,mean_return,step_reward,return/a,policy_loss\n"
+        "1,10,0.0,-5.0,-1.0,-5.0,0.1\n2,20,9.0,-4.0,-1.0,-4.0,0.2\n3,30,9.0,-3.0,-1.0,-3.0,0.3\n"
+    )
+    logger = RunLogger(tmp_path, ["a"], resume=True, losses=("policy_loss",), shown=(), echo=False, from_update=2)
+    one = jnp.ones(1)
+    logger.log(
+        3,
+        30,
+        {
+            "episode_return": -2.0 * one,
+            "episode_length": 7.0 * one,
+            "episodes": one,
+            "step_reward": -one,
+            "policy_loss": 0.5,
+        },
+    )
+    rows = list(csv.DictReader((tmp_path / "progress.csv").open()))
+    assert [r["update"] for r in rows] == ["1", "2", "3"] and rows[0]["mean_return"] == "-5.0"
+    assert rows[1]["length/a"] == "nan" and float(rows[2]["length/a"]) == 7.0 == float(rows[2]["mean_length"])
+    assert logger.plot().stat().st_size > 0
 
 
 def test_normalizer_ignores_padded_nodes():
@@ -121,6 +165,24 @@ def test_stop_and_resume_is_bit_identical(tmp_path):
     a1, _ = learner.policy.act(straight.params["policy"], obs, jax.random.PRNGKey(0), deterministic=True)
     a2, _ = learner.policy.act(restored.params["policy"], obs, jax.random.PRNGKey(0), deterministic=True)
     np.testing.assert_array_equal(a1, a2)
+
+
+def test_fresh_restored_and_updated_states_share_one_compiled_update(tmp_path):
+    """A resumed run compiles its update once, as a fresh run does: a restored checkpoint holds
+    leaves committed to the device and leaves that are not, and jit compiled every such mix anew
+    (a second compilation of the centipede_20 update after each resume: 64 s on an H200)."""
+    train.run(TINY, tmp_path / "run", resume=False, max_updates=1)
+    config = train.resolve_devices(TINY)
+    runner = train.lifted(config)
+    dirs = checkpoint.seed_dirs(config, tmp_path / "run")
+    restored = train._restore(runner, [checkpoint.manager(d) for d in dirs], dirs, runner.abstract())
+    update = runner.update()
+    ahead = update.lower(runner.placed(runner.abstract())).as_text()  # what train.py compiles ahead
+    assert update.lower(restored).as_text() == ahead
+    state, _ = update(restored)
+    update(state)
+    update(runner.init())
+    assert update._cache_size() == 1
 
 
 def test_checkpoint_of_another_model_is_refused(tmp_path):

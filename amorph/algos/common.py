@@ -22,15 +22,22 @@ def psum(tree, axis_name: str | None):
     return tree if axis_name is None else jax.lax.psum(tree, axis_name)
 
 
-def episode_metrics(env, done, final_return, reward, axis_name: str | None = None) -> dict:
-    """Per-morphology [K] count of finished episodes, their mean return and the mean reward per
-    control step, from [T, B] arrays of a rollout (summed over devices)."""
+def episode_metrics(env, done, final_return, final_length, reward, axis_name: str | None = None) -> dict:
+    """Per-morphology [K] count of finished episodes, their mean return and length (control steps)
+    and the mean reward per control step, from [T, B] arrays of a rollout (summed over devices)."""
     k = len(env.morphologies)
     onehot = jax.nn.one_hot(jnp.asarray(np.asarray(env.morph_id)), k)  # [B, K]
     ended = psum(jnp.einsum("tb,bk->k", done, onehot), axis_name)
     total = psum(jnp.einsum("tb,bk->k", done * final_return, onehot), axis_name)
+    length = psum(jnp.einsum("tb,bk->k", done * final_length, onehot), axis_name)
     step_reward = pmean(jnp.einsum("tb,bk->k", reward, onehot) / (reward.shape[0] * onehot.sum(0)), axis_name)
-    return {"episodes": ended, "episode_return": total / jnp.maximum(ended, 1.0), "step_reward": step_reward}
+    per_episode = 1.0 / jnp.maximum(ended, 1.0)
+    return {
+        "episodes": ended,
+        "episode_return": total * per_episode,
+        "episode_length": length * per_episode,
+        "step_reward": step_reward,
+    }
 
 
 def action_mask(spec, obs) -> jax.Array:

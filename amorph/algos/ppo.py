@@ -88,6 +88,7 @@ class Rollout:
     truncation: jax.Array  # [T, B]
     final_value: jax.Array  # [T, B] V of the observation before an auto-reset
     final_return: jax.Array  # [T, B] return of an episode that ended here
+    final_length: jax.Array  # [T, B] its length in control steps
 
 
 def gaussian_logp(action, mean, log_std, mask) -> jax.Array:
@@ -233,6 +234,7 @@ class PPO:
                 truncation=nxt.info["truncation"],
                 final_value=self.value_fn(state.params["value"], obs.replace(nodes=final)),
                 final_return=nxt.info["final_return"],
+                final_length=nxt.info["final_length"].astype(jnp.float32),
             )
             return (nxt, normalizer), record
 
@@ -280,7 +282,7 @@ class PPO:
             epoch, (state.params, state.opt_state), jax.random.split(k_perm, c.epochs)
         )
         metrics = pmean(jax.tree.map(jnp.mean, metrics), self.axis_name)
-        metrics.update(episode_metrics(self.env, ro.done, ro.final_return, ro.reward, self.axis_name))
+        metrics.update(episode_metrics(self.env, ro.done, ro.final_return, ro.final_length, ro.reward, self.axis_name))
         new_state = TrainState(
             params,
             opt_state,

@@ -210,7 +210,7 @@ class TD3:
                 "reward": nxt.reward,
                 "terminal": nxt.done * (1.0 - nxt.info["truncation"]),
             }
-            return nxt, (row, nxt.done, nxt.info["final_return"])
+            return nxt, (row, nxt.done, nxt.info["final_return"], nxt.info["final_length"].astype(jnp.float32))
 
         return jax.lax.scan(one_step, state.env_state, jax.random.split(key, c.steps_per_update))
 
@@ -283,7 +283,7 @@ class TD3:
     def update(self, state: TD3State) -> tuple[TD3State, dict]:
         """One collect-store-train cycle; no gradient steps during warm-up."""
         key, k_collect, k_train = jax.random.split(state.key, 3)
-        env_state, (rows, done, final_return) = self._collect(state, k_collect)
+        env_state, (rows, done, final_return, final_length) = self._collect(state, k_collect)
         replay = state.replay.add(rows)
 
         def train(carry):
@@ -297,7 +297,7 @@ class TD3:
         carry = (state.params, state.target, state.opt_state)
         (params, target, opt_state), metrics = jax.lax.cond(learning, train, skip, carry)
         metrics = pmean(metrics, self.axis_name)
-        metrics.update(episode_metrics(self.env, done, final_return, rows["reward"], self.axis_name))
+        metrics.update(episode_metrics(self.env, done, final_return, final_length, rows["reward"], self.axis_name))
         grad_steps = state.grad_steps + jnp.where(learning, self.rounds * self.config.policy_delay, 0)
         new_state = TD3State(
             params,
