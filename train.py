@@ -209,8 +209,7 @@ def _restore(runner, managers, dirs, like):
     checkpoints (or they are older), the portable export with fresh environments."""
     source = checkpoint.resume_source(dirs)
     if source == "checkpoint":
-        parts = [checkpoint.restore(m, runner.seed_slice(like, i)) for i, m in enumerate(managers)]
-        return runner.place(runner.stack_seeds(parts))
+        return runner.stack_seeds([checkpoint.restore(m, runner.seed_slice(like, i)) for i, m in enumerate(managers)])
     if source is None:
         raise FileNotFoundError(f"{managers[0].directory}: no complete checkpoint (or portable export) to restore")
     fresh = runner.init()
@@ -222,7 +221,7 @@ def _restore(runner, managers, dirs, like):
         + (" and an empty replay buffer" if hasattr(fresh, "replay") else ""),
         flush=True,
     )
-    return runner.place(runner.stack_seeds(parts))
+    return runner.stack_seeds(parts)
 
 
 def _first(x) -> int:

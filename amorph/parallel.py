@@ -107,9 +107,9 @@ class Lifted:
         return jax.tree.map(lambda x: _take(x, i, axis), tree)
 
     def stack_seeds(self, parts: list):
-        """The inverse of seed_slice over all seeds."""
+        """The inverse of seed_slice over all seeds, placed as `place` does."""
         if len(parts) == 1:
-            return parts[0]
+            return self.place(parts[0])
         axis = 0 if self.devices == 1 else 1
         return self.place(jax.tree.map(lambda *xs: jnp.stack(xs, axis), *parts))
 

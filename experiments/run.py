@@ -220,8 +220,9 @@ def run_job(exp: str, job: Job, args) -> dict:
         rc = _train(cmd, log, budget, job_environment(args.parallel))
     seeds = sorted(run_dir.glob("seed_*/progress.csv"))
     done = min((_env_steps(c) for c in seeds), default=0)
-    call = {"date": datetime.date.today().isoformat(), "device": _device(), "wall_s": round(time.time() - started, 1)}
-    calls = [*calls, {**call, "env_steps": done}]
+    wall = round(time.time() - started, 1)
+    call = {"date": datetime.date.today().isoformat(), "device": _device(), "wall_s": wall, "env_steps": done}
+    calls = [*calls, call]
     meta = {
         "experiment": exp,
         "job": job.name,
@@ -247,8 +248,8 @@ def run_job(exp: str, job: Job, args) -> dict:
         shutil.copy(csv, results / f"{csv.parent.name}.csv")
     shutil.copy(run_dir / "train.log", results / "train.log")
     shutil.copy(record, results / "meta.json")
-    wall = meta["train_wall_s"]
-    print(f"[{exp}/{job.name}] {meta['status']}: {done:,} env steps per seed in {wall:.0f} s", flush=True)
+    total = meta["train_wall_s"]
+    print(f"[{exp}/{job.name}] {meta['status']}: {done:,} env steps per seed in {total:.0f} s", flush=True)
     return meta
 
 
