@@ -8,7 +8,10 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import functools
+import inspect
 import json
+import re
 import types
 import typing
 
@@ -26,7 +29,7 @@ class Config:
     seed: int = 0  # PRNG seed of the run (the first seed where seeds > 1)
     seeds: int = 1  # seeds trained together, vmapped in one jit: seed, seed + 1, ...
     devices: int = 0  # data-parallel over this many local devices (0: all of them)
-    physics: str = "original"  # envs.PHYSICS preset
+    physics: str = "original"  # solver settings: original, or fast (4 iterations, 8 line-search iterations)
     episode_length: int = 1000  # control steps before truncation
     reset_pool: int | None = None  # start states per morphology for auto-reset (None: max(envs, 64); 0: fresh)
     checkpoint_every: int = 10  # updates between checkpoints (and at the end)
@@ -121,14 +124,33 @@ PRESETS: dict[str, Config] = {
 }
 
 
-def _flags(cls, prefix: str = ""):
+def flags(cls, prefix: str = ""):
+    """(flag, type, note) for every leaf field; the note is the field's trailing comment."""
     hints = typing.get_type_hints(cls)
+    notes = _field_notes(cls)
     for f in dataclasses.fields(cls):
         kind = hints[f.name]
         if dataclasses.is_dataclass(kind):
-            yield from _flags(kind, f"{prefix}{f.name}.")
+            yield from flags(kind, f"{prefix}{f.name}.")
         else:
-            yield prefix + f.name, kind
+            yield prefix + f.name, kind, notes.get(f.name, "")
+
+
+@functools.cache
+def _field_notes(cls) -> dict[str, str]:
+    """The comment after each field of a dataclass's source, which is where the fields are documented."""
+    found = re.finditer(r"^    (\w+): [^\n#]*#\s*(.+)$", inspect.getsource(cls), flags=re.MULTILINE)
+    return {m.group(1): m.group(2).strip() for m in found}
+
+
+def _type_name(kind) -> str:
+    origin = typing.get_origin(kind)
+    if origin is tuple:
+        return "list"
+    if origin in (typing.Union, types.UnionType):
+        inner = next(k for k in typing.get_args(kind) if k is not type(None))
+        return f"{_type_name(inner)} or None"
+    return {bool: "true/false"}.get(kind, getattr(kind, "__name__", str(kind)))
 
 
 def _convert(kind, text: str):
@@ -136,6 +158,8 @@ def _convert(kind, text: str):
     if origin is tuple:
         return tuple(x for x in text.split(",") if x)
     if origin in (typing.Union, types.UnionType):
+        if text.lower() == "none":
+            return None
         kind = next(k for k in typing.get_args(kind) if k is not type(None))
     if kind is bool:
         if text.lower() not in ("true", "false", "1", "0"):
@@ -152,24 +176,33 @@ def _replace(config, path: list[str], value):
 
 
 def parser(description: str) -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(description=description, formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    p.add_argument("--preset", default="default", choices=sorted(PRESETS), help="starting configuration")
+    p = argparse.ArgumentParser(
+        description=description,
+        epilog="Flags after --preset change single fields of the preset; defaults shown are the 'default' preset's.",
+    )
+    p.add_argument(
+        "--preset", default="default", choices=sorted(PRESETS), help="starting configuration (default: default)"
+    )
     p.add_argument("--run-dir", default=None, help="where logs and checkpoints go (default runs/<preset>-<seed>)")
     p.add_argument("--resume", default=None, metavar="RUN_DIR", help="continue a stopped run from its checkpoint")
     p.add_argument("--max-updates", type=int, default=None, help="stop after this many updates in this process")
-    for flag, kind in _flags(Config):
+    for flag, kind, note in flags(Config):
         default = PRESETS["default"]
         for part in flag.split("."):
             default = getattr(default, part)
-        shown = ",".join(default) if isinstance(default, tuple) else default
-        p.add_argument(f"--{flag}", type=str, default=None, help=f"{kind} (default {shown})")
+        listed = isinstance(default, tuple)
+        shown = ",".join(default) if listed else default
+        name = _type_name(kind)
+        text = f"{note} ({name}{', comma-separated' if listed else ''}; default: {shown})".replace("%", "%%")
+        metavar = name.split()[0].upper().replace("TRUE/FALSE", "BOOL")
+        p.add_argument(f"--{flag}", type=str, default=None, metavar=metavar, help=text)
     return p
 
 
 def from_args(args: argparse.Namespace) -> Config:
     """The preset with every flag given on the command line applied; errors name the field."""
     config = PRESETS[args.preset]
-    for flag, kind in _flags(Config):
+    for flag, kind, _ in flags(Config):
         text = getattr(args, flag.replace(".", "_"), None)
         if text is None:
             text = vars(args).get(flag)

@@ -20,7 +20,7 @@ import train
 from amorph import checkpoint
 from amorph.algos.common import episode_metrics
 from amorph.algos.ppo import PPOConfig, clipped_surrogate, compute_gae, gaussian_logp
-from amorph.config import Config, from_args, parser
+from amorph.config import Config, flags, from_args, parser
 from amorph.logging import RunLogger
 from amorph.models import PolicyConfig
 from amorph.normalizer import Normalizer
@@ -137,6 +137,16 @@ def test_config_errors_name_the_field():
     config = from_args(parser("t").parse_args(["--ppo.lr", "1e-4", "--morphologies", "walker_2_main,hopper_3"]))
     assert config.ppo.lr == 1e-4 and config.morphologies == ("walker_2_main", "hopper_3")
     assert Config.from_json(config.to_json()) == config
+    assert from_args(parser("t").parse_args(["--reset_pool", "none", "--policy.squash", "false"])).reset_pool is None
+
+
+def test_help_documents_every_field():
+    """--help gives each field its note, type and default (the note is the field's source comment)."""
+    text = parser("t").format_help()
+    for flag, _, note in flags(Config):
+        assert note, f"{flag} has no comment in its dataclass"
+        assert f"--{flag}" in text
+    assert "Adam learning rate" in text and "(float; default: 0.0003)" in " ".join(text.split())
 
 
 TINY = tiny_config()

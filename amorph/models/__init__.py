@@ -46,11 +46,11 @@ __all__ = [
 
 @dataclasses.dataclass(frozen=True)
 class PolicyConfig:
-    kind: str = "snowflake"  # one of KINDS
-    topology: str = "morphology"  # graph given to graph models (transformer: attention mask)
+    kind: str = "snowflake"  # mlp, nervenet, snowflake, transformer (Amorpheus) or smp
+    topology: str = "morphology"  # graph for graph models: morphology, star, line, full or none (transformer: mask)
     steps: int = 4  # NerveNet propagation steps
     hidden: int = 64  # NerveNet hidden size / SMP hidden size
-    frozen: tuple[str, ...] = ("encoder", "messages", "decoder")  # Snowflake's frozen groups
+    frozen: tuple[str, ...] = ("encoder", "messages", "decoder")  # frozen: encoder/embedding/messages/updater/decoder
     max_children: int = 3  # SMP: children concatenated per node
     d_model: int = 128  # transformer width
     init_log_std: float = 0.0  # state-independent log-std at initialisation
