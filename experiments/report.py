@@ -263,6 +263,61 @@ def chapter6(walker: dict[str, Job], topology: dict[str, Job], figures: pathlib.
     return lines + [""]
 
 
+def _value_at(job: Job, metric: str, steps: int) -> float:
+    """Mean over seeds of `metric` at the last update at or before `steps` env steps."""
+    values = []
+    for x, y in job.curves(metric):
+        upto = np.flatnonzero(x <= steps)
+        if len(upto):
+            values.append(float(y[upto[-1]]))
+    return float(np.mean(values)) if values else float("nan")
+
+
+UPDATES_1E7 = 10_000_000 // 32_768  # updates of 1,024 environments x 32 steps in 1e7 steps
+MINIBATCH_METRICS = {  # progress.csv column: (row label, format)
+    "mean_return": ("episode return", "{:.1f}"),
+    "mean_length": ("episode length (control steps)", "{:.1f}"),
+    "step_reward": ("reward per step", "{:.3f}"),
+    "entropy": ("policy entropy (nats; 82.3 at the initial log-std 0)", "{:.1f}"),
+    "approx_kl": ("policy KL per update", "{:.4f}"),
+    "clip_fraction": ("clipped fraction", "{:.3f}"),
+}
+
+
+def minibatch(big: dict[str, Job], scaling: dict[str, Job], figures: pathlib.Path, rel: str) -> list[str]:
+    """The Snowflake centipede_20 job at minibatches of 2,048 (ch5-minibatch) against the same job at
+    the thesis's 256 (ch5-scaling), compared at the env steps both have reached."""
+    lines = ["### Minibatch size: Adam steps per sample (Snowflake, centipede_20)", ""]
+    sizes = {"minibatch 2,048": 2048, "minibatch 256": 256}
+    jobs = {"minibatch 2,048": big.get("snowflake-c20-mb2048"), "minibatch 256": scaling.get("snowflake-c20")}
+    jobs = {k: v for k, v in jobs.items() if v is not None}
+    adam = {k: UPDATES_1E7 * 10 * 32_768 // sizes[k] for k in jobs}  # updates x epochs x minibatches
+    if not jobs:
+        return lines + ["Not run yet.", ""]
+    common = min(j.meta["env_steps"] for j in jobs.values())
+    lines += [
+        f"Both at {common:,} env steps per seed (mean over seeds); 32,768 steps per update, 10 epochs. The",
+        "thesis's 2,048-step batches in minibatches of 256 took about 390,000 Adam steps in 1e7 steps.",
+        "",
+        "| | " + " | ".join(jobs) + " |",
+        "|---|" + "---|" * len(jobs),
+        "| Adam steps in 1e7 env steps | " + " | ".join(f"{adam[k]:,}" for k in jobs) + " |",
+    ]
+    for metric, (label, fmt) in MINIBATCH_METRICS.items():
+        lines.append(
+            f"| {label} | " + " | ".join(fmt.format(_value_at(j, metric, common)) for j in jobs.values()) + " |"
+        )
+    lines.append(
+        "| status | " + " | ".join(f"{j.meta['status']}, {j.meta['env_steps']:,} steps" for j in jobs.values()) + " |"
+    )
+    for metric, name in (("mean_return", "return"), ("step_reward", "reward"), ("mean_length", "length")):
+        _plot_curves(
+            jobs, metric, f"centipede_20, {MINIBATCH_METRICS[metric][0]}", figures / f"minibatch_{name}.png", name
+        )
+    lines += ["", " ".join(f"![{n}]({rel}/minibatch_{n}.png)" for n in ("return", "reward", "length")), ""]
+    return lines
+
+
 def report(results: pathlib.Path, out: pathlib.Path) -> str:
     jobs = load(results)
     figures = out.parent / "media" / "results"
@@ -280,6 +335,7 @@ def report(results: pathlib.Path, out: pathlib.Path) -> str:
         *_status_table(jobs),
         "",
         *chapter5(jobs["ch5-scaling"], figures, rel),
+        *minibatch(jobs["ch5-minibatch"], jobs["ch5-scaling"], figures, rel),
         *frozen(jobs["ch5-frozen"], figures, rel),
         *chapter6(jobs["ch6-walker"], jobs["ch6-topology"], figures, rel),
         "## Commands",

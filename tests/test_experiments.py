@@ -40,8 +40,8 @@ def test_unknown_experiment_is_named(capsys):
 def _job(folder, status, seeds):
     folder.mkdir(parents=True)
     for i, rows in enumerate(seeds):
-        lines = ["update,env_steps,mean_return,approx_kl,clip_fraction"] + [
-            f"{j},{s},{r},{k},{k}" for j, (s, r, k) in enumerate(rows)
+        lines = ["update,env_steps,mean_return,approx_kl,clip_fraction,mean_length,step_reward,entropy"] + [
+            f"{j},{s},{r},{k},{k},10,-1,80" for j, (s, r, k) in enumerate(rows)
         ]
         (folder / f"seed_{i}.csv").write_text("\n".join(lines) + "\n")
     meta = {
@@ -62,6 +62,8 @@ def test_report_final_returns_by_hand(tmp_path):
     rows = lambda a, b: [(s, 0.0, 0.5) for s in range(100, 900, 100)] + [(900, a, 0.1), (1000, b, 0.3)]  # noqa: E731
     _job(results / "ch5-scaling" / "snowflake-c20", "finished", [rows(10, 30), rows(50, 70), rows(30, 50)])
     _job(results / "ch5-scaling" / "mlp-c20", "partial", [rows(100, 100)])
+    early = [(s, s / 10, 0.1) for s in range(100, 600, 100)]  # partial at 500 steps: return 50 there
+    _job(results / "ch5-minibatch" / "snowflake-c20-mb2048", "partial", [early, early])
     job = report.Job(results / "ch5-scaling" / "snowflake-c20")
     mean, se, n = job.final("mean_return")
     # Per-seed means 20, 60, 40 -> mean 40, s.e. = std([20, 60, 40], ddof=1) / sqrt(3) = 20 / sqrt(3).
@@ -72,6 +74,9 @@ def test_report_final_returns_by_hand(tmp_path):
     assert "| ch5-scaling/nervenet-c6 | not run yet |" in text
     assert "| 20 | 40 (12) | 100 *partial* |" in text  # s.e. of one seed is undefined: none shown
     assert (tmp_path / "docs" / "media" / "results" / "fig5_7_c20.png").stat().st_size > 0
+    # the two minibatch sizes compared where both have been: 500 steps (snowflake-c20's return is 0 there)
+    assert "Both at 500 env steps per seed" in text and "| episode return | 50.0 | 0.0 |" in text
+    assert "| Adam steps in 1e7 env steps | 48,800 | 390,400 |" in text
 
 
 def test_a_stopped_job_resumes_only_from_its_own_checkpoint(tmp_path):
