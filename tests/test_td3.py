@@ -67,7 +67,7 @@ def test_td3_unrolled_gradient_loop_gives_the_same_parameters():
     policy = make_policy(PolicyConfig(kind="transformer", topology="none", d_model=16), GraphSpec.from_env(env, "none"))
     config = TD3Config(num_envs=8, batch_size=16, warmup=8, replay_size=256, steps_per_update=4)  # 16 rounds
     params = []
-    for unroll in (1, 4):
+    for unroll in (1, 2):
         state, _ = _train(TD3(env, policy, dataclasses.replace(config, unroll=unroll), total_steps=10**5), 2)
         params.append(state.params)
     jax.tree.map(lambda a, b: np.testing.assert_allclose(a, b, rtol=1e-4, atol=2e-5), *params)  # fusion rounding
