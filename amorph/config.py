@@ -143,13 +143,19 @@ def _field_notes(cls) -> dict[str, str]:
     return {m.group(1): m.group(2).strip() for m in found}
 
 
+def _optional(kind):
+    """T for a field typed `T | None`, else None."""
+    if typing.get_origin(kind) in (typing.Union, types.UnionType):
+        return next(k for k in typing.get_args(kind) if k is not type(None))
+    return None
+
+
 def _type_name(kind) -> str:
     origin = typing.get_origin(kind)
     if origin is tuple:
         return "list"
-    if origin in (typing.Union, types.UnionType):
-        inner = next(k for k in typing.get_args(kind) if k is not type(None))
-        return f"{_type_name(inner)} or None"
+    if _optional(kind):
+        return f"{_type_name(_optional(kind))} or None"
     return {bool: "true/false"}.get(kind, getattr(kind, "__name__", str(kind)))
 
 
@@ -157,10 +163,10 @@ def _convert(kind, text: str):
     origin = typing.get_origin(kind)
     if origin is tuple:
         return tuple(x for x in text.split(",") if x)
-    if origin in (typing.Union, types.UnionType):
+    if _optional(kind):
         if text.lower() == "none":
             return None
-        kind = next(k for k in typing.get_args(kind) if k is not type(None))
+        kind = _optional(kind)
     if kind is bool:
         if text.lower() not in ("true", "false", "1", "0"):
             raise argparse.ArgumentTypeError(f"expected true or false, got {text!r}")

@@ -288,12 +288,15 @@ def minibatch(big: dict[str, Job], scaling: dict[str, Job], figures: pathlib.Pat
     """The Snowflake centipede_20 job at minibatches of 2,048 (ch5-minibatch) against the same job at
     the thesis's 256 (ch5-scaling), compared at the env steps both have reached."""
     lines = ["### Minibatch size: Adam steps per sample (Snowflake, centipede_20)", ""]
-    sizes = {"minibatch 2,048": 2048, "minibatch 256": 256}
-    jobs = {"minibatch 2,048": big.get("snowflake-c20-mb2048"), "minibatch 256": scaling.get("snowflake-c20")}
-    jobs = {k: v for k, v in jobs.items() if v is not None}
-    adam = {k: UPDATES_1E7 * 10 * 32_768 // sizes[k] for k in jobs}  # updates x epochs x minibatches
+    compared = {  # label: (job, minibatch size)
+        "minibatch 2,048": (big.get("snowflake-c20-mb2048"), 2048),
+        "minibatch 256": (scaling.get("snowflake-c20"), 256),
+    }
+    jobs = {label: job for label, (job, _) in compared.items() if job is not None}
     if not jobs:
         return lines + ["Not run yet.", ""]
+    # Adam steps: updates x epochs x minibatches per update
+    adam = {label: UPDATES_1E7 * 10 * (32_768 // compared[label][1]) for label in jobs}
     common = min(j.meta["env_steps"] for j in jobs.values())
     lines += [
         f"Both at {common:,} env steps per seed (mean over seeds); 32,768 steps per update, 10 epochs. The",

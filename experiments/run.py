@@ -51,8 +51,8 @@ TRANSFER = (6, 8, 10, 12, 14, 18, 20)  # zero-shot sizes of figure 5.8
 # GPU-sized batches (the thesis's 2,048-step PPO batches keep a GPU idle; see docs/results.md): 32,768
 # steps per update in minibatches of the thesis's 256, so that 1e7 steps take as many Adam steps as
 # the thesis's (10 epochs x 8 minibatches per 2,048 steps: about 390,000).
-_PPO_GPU = ("--physics", "fast", "--ppo.num_envs", "1024", "--ppo.rollout", "32", "--ppo.minibatches", "128")
-_PPO_BIG_MINIBATCHES = ("16", "-mb2048")  # the ch5-minibatch ablation: minibatches of 2,048, 8x fewer Adam steps
+_PPO_GPU = ("--physics", "fast", "--ppo.num_envs", "1024", "--ppo.rollout", "32")
+_PPO_MINIBATCHES = 128
 _TD3_GPU = ("--physics", "fast", "--td3.num_envs", "1024", "--td3.updates_per_step", "0.0625")
 _SMOKE = {  # flags, and env steps for two updates of that batch (walker++ train: 4 morphologies)
     "ppo": (("--ppo.num_envs", "2", "--ppo.rollout", "8", "--ppo.minibatches", "2", "--ppo.epochs", "1"), 32),
@@ -75,11 +75,10 @@ class Job:
     evals: tuple[Eval, ...] = ()
 
 
-def _centipede(kind: str, n: int, evals=(), minibatches: tuple[str, str] | None = None) -> Job:
-    """A chapter 5 job; `minibatches` (count, name suffix) replaces the GPU batch's minibatch count."""
-    gpu = _PPO_GPU if minibatches is None else (*_PPO_GPU[:-1], minibatches[0])
-    args = ("--preset", f"{kind}-centipede20", "--morphologies", f"centipede_{n}", *gpu)
-    return Job(f"{kind}-c{n}" + (minibatches[1] if minibatches else ""), "ppo", args, evals=evals)
+def _centipede(kind: str, n: int, evals=(), minibatches: int = _PPO_MINIBATCHES, suffix: str = "") -> Job:
+    args = ("--preset", f"{kind}-centipede20", "--morphologies", f"centipede_{n}", *_PPO_GPU)
+    args += ("--ppo.minibatches", str(minibatches))
+    return Job(f"{kind}-c{n}{suffix}", "ppo", args, evals=evals)
 
 
 _TRANSFER_EVAL = (Eval("transfer", ("--morphologies", ",".join(f"centipede_{n}" for n in TRANSFER))),)
@@ -116,7 +115,7 @@ EXPERIMENTS: dict[str, tuple[Job, ...]] = {
     ),
     # the same Snowflake centipede_20 job with 8x fewer, 8x larger minibatches (2,048): compared with
     # ch5-scaling/snowflake-c20 it shows what the number of Adam steps per sample does
-    "ch5-minibatch": (_centipede("snowflake", 20, minibatches=_PPO_BIG_MINIBATCHES),),
+    "ch5-minibatch": (_centipede("snowflake", 20, minibatches=16, suffix="-mb2048"),),
     # figure 5.6
     "ch5-frozen": tuple(
         Job(f"centipede_6-{name}", "ppo", _centipede("snowflake", 6).args + ("--policy.frozen", groups))
