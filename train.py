@@ -23,6 +23,7 @@ import pathlib
 import signal
 import sys
 import threading
+import time
 import warnings
 
 import jax  # noqa: E402
@@ -101,10 +102,12 @@ def run(config: config_lib.Config, run_dir: pathlib.Path, resume: bool, max_upda
     """Train until the run's total_steps (or `max_updates` more updates); returns the state
     (with leading [devices, seeds] axes where there are several)."""
     amorph.xla_flags.use_compilation_cache()
+    began = time.perf_counter()
     config = resolve_devices(config)
     run_dir = pathlib.Path(run_dir)
     runner = lifted(config)
     learner = runner.learner
+    built = time.perf_counter()
     dirs = checkpoint.seed_dirs(config, run_dir)
     managers = [checkpoint.manager(d) for d in dirs]
     like = runner.abstract() if resume else None
@@ -117,6 +120,7 @@ def run(config: config_lib.Config, run_dir: pathlib.Path, resume: bool, max_upda
         if config.seeds > 1:
             for i, d in enumerate(dirs):
                 checkpoint.write_config(d, seed_config(config, i))
+    initialised = time.perf_counter()
     multi = config.seeds > 1
     start = _updates(state) if resume else None
     loggers = [
@@ -125,10 +129,14 @@ def run(config: config_lib.Config, run_dir: pathlib.Path, resume: bool, max_upda
     ]
     _wait(warming)
     update = runner.update()
+    compiled = time.perf_counter()
     print(
         f"{learner.env.batch_size} environments over {learner.env.names} on each of {config.devices} device(s), "
         f"{config.seeds} seed(s); {config.algo} with a {config.policy.kind} policy; {learner.num_updates} updates of "
-        f"{learner.steps_per_update} steps; run folder {run_dir}",
+        f"{learner.steps_per_update} steps; run folder {run_dir}\n"
+        f"start-up {compiled - began:.0f} s: environments and model {built - began:.0f} s, "
+        f"{'restored' if resume else 'initial'} state {initialised - built:.0f} s, "
+        f"update compiled {compiled - initialised:.0f} s after that (it compiles while the state is built)",
         flush=True,
     )
     state = _train(runner, update, state, loggers, managers, dirs, config.checkpoint_every, max_updates)
