@@ -21,7 +21,7 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "experiments"))
 
-from run import CENTIPEDES, EXPERIMENTS  # noqa: E402
+from run import CENTIPEDES, EXPERIMENTS, PORTABLE, PORTABLE_TD3  # noqa: E402
 
 from plot import group_curve, read_csv  # noqa: E402
 
@@ -111,21 +111,36 @@ def _plot_curves(groups: dict[str, Job], metric: str, title: str, path: pathlib.
     plt.close(fig)
 
 
+_CONTINUED = {  # how a resume continued (run.py's record) -> what the status table says
+    "checkpoint": "from its checkpoint",
+    PORTABLE: "from its export, fresh environments",
+    PORTABLE_TD3: "from its export, fresh environments, replay buffer emptied",
+}
+
+
+def _continued(resumes: list[str]) -> str:
+    """How a job went on over its calls, e.g. '2x from its checkpoint; 1x from its export, ...'."""
+    counts = {kind: resumes.count(kind) for kind in dict.fromkeys(resumes)}
+    return "; ".join(f"{n}x {_CONTINUED.get(kind, kind)}" for kind, n in counts.items()) or "one call"
+
+
 def _status_table(jobs: dict[str, dict[str, Job]]) -> list[str]:
     rows = [
-        "| experiment / job | status | env steps per seed | seeds | train wall time | card | date |",
-        "|---|---|---|---|---|---|---|",
+        "| experiment / job | status | env steps per seed | seeds | train wall time | calls | continued | card | date |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for exp, defined in EXPERIMENTS.items():
         for d in defined:
             job = jobs[exp].get(d.name)
             if job is None:
-                rows.append(f"| {exp}/{d.name} | not run yet | — | — | — | — | — |")
+                rows.append(f"| {exp}/{d.name} | not run yet | — | — | — | — | — | — | — |")
                 continue
             m = job.meta
+            calls = m.get("calls", [])
             rows.append(
                 f"| {exp}/{d.name} | {m['status']} | {m['env_steps']:,} of {m['planned_steps']:,} | {len(job.csvs)} | "
-                f"{m['train_wall_s']:.0f} s | {m['device']} | {m['date']} |"
+                f"{m['train_wall_s']:.0f} s | {len(calls) or '—'} | {_continued(m.get('resumes', []))} | {m['device']} | "
+                f"{m['date']} |"
             )
     return rows
 

@@ -176,11 +176,17 @@ def _train(cmd: list[str], log, budget: float, env: dict | None = None):
         return "killed"
 
 
+PORTABLE = "portable export (fresh environments)"
+PORTABLE_TD3 = "portable export (fresh environments, empty replay buffer)"
+
+
 def _resume_kind(run_dir: pathlib.Path) -> str:
     from amorph import checkpoint  # noqa: PLC0415
 
-    source = checkpoint.resume_source(checkpoint.seed_dirs(checkpoint.read_config(run_dir), run_dir))
-    return "checkpoint" if source == "checkpoint" else "portable export (fresh environments)"
+    saved = checkpoint.read_config(run_dir)
+    if checkpoint.resume_source(checkpoint.seed_dirs(saved, run_dir)) == "checkpoint":
+        return "checkpoint"
+    return PORTABLE_TD3 if saved.algo == "td3" else PORTABLE
 
 
 def _device() -> str:

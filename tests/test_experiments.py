@@ -37,7 +37,7 @@ def test_unknown_experiment_is_named(capsys):
     assert "ch9-nothing" in capsys.readouterr().err
 
 
-def _job(folder, status, seeds):
+def _job(folder, status, seeds, **record):
     folder.mkdir(parents=True)
     for i, rows in enumerate(seeds):
         lines = ["update,env_steps,mean_return,approx_kl,clip_fraction,mean_length,step_reward,entropy"] + [
@@ -52,6 +52,7 @@ def _job(folder, status, seeds):
         "train_wall_s": 1.0,
         "env_steps": seeds[0][-1][0],
         "planned_steps": 1000,
+        **record,
     }
     (folder / "meta.json").write_text(json.dumps(meta))
 
@@ -61,7 +62,8 @@ def test_report_final_returns_by_hand(tmp_path):
     # Steps 100..1000; the last 10% of 1000 steps keeps rows at >= 900: (900, 1000).
     rows = lambda a, b: [(s, 0.0, 0.5) for s in range(100, 900, 100)] + [(900, a, 0.1), (1000, b, 0.3)]  # noqa: E731
     _job(results / "ch5-scaling" / "snowflake-c20", "finished", [rows(10, 30), rows(50, 70), rows(30, 50)])
-    _job(results / "ch5-scaling" / "mlp-c20", "partial", [rows(100, 100)])
+    resumes = ["checkpoint", run.PORTABLE_TD3, "checkpoint"]  # (a PPO job's record would not say so)
+    _job(results / "ch5-scaling" / "mlp-c20", "partial", [rows(100, 100)], resumes=resumes, calls=[{}] * 4)
     early = [(s, s / 10, 0.1) for s in range(100, 600, 100)]  # partial at 500 steps: return 50 there
     _job(results / "ch5-minibatch" / "snowflake-c20-mb2048", "partial", [early, early])
     job = report.Job(results / "ch5-scaling" / "snowflake-c20")
@@ -72,6 +74,8 @@ def test_report_final_returns_by_hand(tmp_path):
     text = report.report(results, tmp_path / "docs" / "results.md")
     assert "| ch5-scaling/snowflake-c20 | finished |" in text
     assert "| ch5-scaling/nervenet-c6 | not run yet |" in text
+    assert "| 4 | 2x from its checkpoint; 1x from its export, fresh environments, replay buffer emptied |" in text
+    assert "| 1 s | — | one call |" in text  # a record without calls or resumes
     assert "| 20 | 40 (12) | 100 *partial* |" in text  # s.e. of one seed is undefined: none shown
     assert (tmp_path / "docs" / "media" / "results" / "fig5_7_c20.png").stat().st_size > 0
     # the two minibatch sizes compared where both have been: 500 steps (snowflake-c20's return is 0 there)
@@ -98,11 +102,16 @@ def test_a_stopped_job_resumes_only_from_its_own_checkpoint(tmp_path):
     assert not run.resumable(job, run_dir, 1000, "smoke")  # one seed has nothing to resume from
     checkpoint.save(checkpoint.manager(first), 1, {"x": jnp.zeros(2)})
     assert run.resumable(job, run_dir, 1000, "smoke")  # every seed's checkpoint
+    assert run._resume_kind(run_dir) == "checkpoint"
     for d in (first, *others):  # a folder carried without its checkpoints: every seed's export
         shutil.rmtree(d / "checkpoints")
         (d / "portable").mkdir(parents=True)
         (d / "portable" / "1.msgpack").write_bytes(b"")
     assert run.resumable(job, run_dir, 1000, "smoke")
+    assert run._resume_kind(run_dir) == run.PORTABLE
+    checkpoint.write_config(run_dir, dataclasses.replace(config, algo="td3"))  # its record names the lost buffer
+    assert run._resume_kind(run_dir) == run.PORTABLE_TD3
+    checkpoint.write_config(run_dir, config)
     shutil.rmtree(first / "portable")  # exports of two seeds alone: train.py could not resume
     assert not run.resumable(job, run_dir, 1000, "smoke")
     (first / "portable").mkdir()
