@@ -126,7 +126,8 @@ def _continued(resumes: list[str]) -> str:
 
 def _status_table(jobs: dict[str, dict[str, Job]]) -> list[str]:
     rows = [
-        "| experiment / job | status | env steps per seed | seeds | train wall time | calls | continued | card | date |",
+        "| experiment / job | status | env steps per seed | seeds | train wall time | calls | continued | card "
+        "| date |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for exp, defined in EXPERIMENTS.items():
@@ -139,8 +140,8 @@ def _status_table(jobs: dict[str, dict[str, Job]]) -> list[str]:
             calls = m.get("calls", [])
             rows.append(
                 f"| {exp}/{d.name} | {m['status']} | {m['env_steps']:,} of {m['planned_steps']:,} | {len(job.csvs)} | "
-                f"{m['train_wall_s']:.0f} s | {len(calls) or '—'} | {_continued(m.get('resumes', []))} | {m['device']} | "
-                f"{m['date']} |"
+                f"{m['train_wall_s']:.0f} s | {len(calls) or '—'} | {_continued(m.get('resumes', []))} | "
+                f"{m['device']} | {m['date']} |"
             )
     return rows
 
