@@ -1,6 +1,7 @@
 """TD3 and the learners on probe environments: targets by hand, known optima, a real run, resume."""
 
 import dataclasses
+import shutil
 
 import jax
 import jax.numpy as jnp
@@ -104,15 +105,24 @@ TINY_TD3 = Config(
 )
 
 
-def test_td3_stop_and_resume_is_bit_identical(tmp_path):
-    """Replay buffer, targets, optimiser and RNG come back: 4 updates = 2 + stop + resume 2."""
+def test_td3_stop_and_resume_is_bit_identical(tmp_path, capsys):
+    """Replay buffer, targets, optimiser and RNG come back: 4 updates = 2 + stop + resume 2. The
+    same folder carried without its checkpoints resumes from its exports with an empty buffer."""
     straight = train.run(TINY_TD3, tmp_path / "straight", resume=False)
     train.run(TINY_TD3, tmp_path / "split", resume=False, max_updates=2)
+    shutil.copytree(tmp_path / "split", tmp_path / "carried", ignore=shutil.ignore_patterns("checkpoints"))
     resumed = train.run(checkpoint.read_config(tmp_path / "split"), tmp_path / "split", resume=True)
     assert int(resumed.update) == 4 and int(resumed.grad_steps) == int(straight.grad_steps) > 0
     for a, b in zip(jax.tree.leaves(straight), jax.tree.leaves(resumed), strict=True):
         np.testing.assert_array_equal(a, b)
     assert (tmp_path / "split" / "progress.csv").read_text().splitlines()[0].endswith("critic_loss,actor_loss,q")
+    capsys.readouterr()
+    carried = train.run(checkpoint.read_config(tmp_path / "carried"), tmp_path / "carried", resume=True)
+    out = capsys.readouterr().out
+    assert "resumed from the portable export of update 2" in out and "an empty replay buffer" in out
+    # counters and learning go on; the buffer holds only the two updates since (16 rows each)
+    assert int(carried.update) == 4 and int(carried.grad_steps) == int(straight.grad_steps)
+    assert int(carried.replay.size) == 2 * 16 < int(straight.replay.size)
 
 
 def test_td3_config_errors_name_the_field():
