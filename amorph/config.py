@@ -154,8 +154,9 @@ def _type_name(kind) -> str:
     origin = typing.get_origin(kind)
     if origin is tuple:
         return "list"
-    if _optional(kind):
-        return f"{_type_name(_optional(kind))} or None"
+    inner = _optional(kind)
+    if inner is not None:
+        return f"{_type_name(inner)} or None"
     return {bool: "true/false"}.get(kind, getattr(kind, "__name__", str(kind)))
 
 
@@ -163,10 +164,11 @@ def _convert(kind, text: str):
     origin = typing.get_origin(kind)
     if origin is tuple:
         return tuple(x for x in text.split(",") if x)
-    if _optional(kind):
+    inner = _optional(kind)
+    if inner is not None:
         if text.lower() == "none":
             return None
-        kind = _optional(kind)
+        kind = inner
     if kind is bool:
         if text.lower() not in ("true", "false", "1", "0"):
             raise argparse.ArgumentTypeError(f"expected true or false, got {text!r}")
