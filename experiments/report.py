@@ -149,7 +149,7 @@ def _status_table(jobs: dict[str, dict[str, Job]]) -> list[str]:
 def chapter5(jobs: dict[str, Job], figures: pathlib.Path, rel: str) -> list[str]:
     lines = ["## Chapter 5: Snowflake", ""]
     if not jobs:
-        return lines + ["No chapter 5 job has run yet.", ""]
+        lines += ["No chapter 5 job has run yet; the thesis's numbers stand in their columns.", ""]
     lines += [
         "Final return: each seed's mean episode return over the last 10% of its updates, mean over seeds",
         "(standard error over seeds). KL: approximate KL of the policy before and after each update, same",
@@ -238,26 +238,23 @@ def chapter6(walker: dict[str, Job], topology: dict[str, Job], figures: pathlib.
         _plot_curves(
             walker, "mean_return", "walker++ (figure 6.4)", figures / "fig6_4_walker.png", "mean episode return"
         )
-        lines += [
-            "",
-            f"![walker++]({rel}/fig6_4_walker.png)",
-            "",
-            "Zero-shot on the walker++ test robots (Table 6.1):",
-            "",
-        ]
-        lines += [
-            "| test robot | " + " | ".join(walker) + " | thesis Amorpheus | thesis SMP |",
-            "|---|" + "---|" * (len(walker) + 2),
-        ]
-        evals = {n: j.eval("zero-shot") for n, j in walker.items()}
-        for robot, thesis in THESIS_ZERO_SHOT.items():
-            cells = [
-                _fmt(e[robot]["mean_return"], e[robot]["standard_error"]) if e and robot in e else "—"
-                for e in evals.values()
-            ]
-            lines.append(f"| {robot} | " + " | ".join(cells) + f" | {thesis['amorpheus']} | {thesis['smp']} |")
+        lines += ["", f"![walker++]({rel}/fig6_4_walker.png)", ""]
     else:
-        lines.append("walker++ (figure 6.4, Table 6.1): not run yet.")
+        lines += ["walker++ (figure 6.4): not run yet.", ""]
+    columns = list(walker) or ["amorpheus", "smp"]
+    lines += [
+        "Zero-shot on the walker++ test robots (Table 6.1):",
+        "",
+        "| test robot | " + " | ".join(columns) + " | thesis Amorpheus | thesis SMP |",
+        "|---|" + "---|" * (len(columns) + 2),
+    ]
+    evals = {n: walker[n].eval("zero-shot") if n in walker else None for n in columns}
+    for robot, thesis in THESIS_ZERO_SHOT.items():
+        cells = [
+            _fmt(e[robot]["mean_return"], e[robot]["standard_error"]) if e and robot in e else "—"
+            for e in evals.values()
+        ]
+        lines.append(f"| {robot} | " + " | ".join(cells) + f" | {thesis['amorpheus']} | {thesis['smp']} |")
     lines += ["", "### Topology ablation (figure 6.1)", ""]
     if topology:
         lines += ["| job | final return |", "|---|---|"]
