@@ -81,6 +81,15 @@ def test_report_final_returns_by_hand(tmp_path):
     # the two minibatch sizes compared where both have been: 500 steps (snowflake-c20's return is 0 there)
     assert "Both at 500 env steps per seed" in text and "| episode return | 50.0 | 0.0 |" in text
     assert "| Adam steps in 1e7 env steps | 48,800 | 390,400 |" in text
+    # no chapter 6 job has run: Table 6.1's rows stand with our cells empty and the thesis's beside them
+    assert "| walker_3_main | — | — | 666 (134) | 176 (157) |" in text
+
+
+def test_report_before_any_job_shows_the_thesis_columns(tmp_path):
+    text = report.report(tmp_path / "results", tmp_path / "docs" / "results.md")
+    assert "No chapter 5 job has run yet" in text
+    assert "| 6 | — | — | — | — | — | — | 0.021 / 0.115 |" in text  # Table 5.1's KL, MLP / GNN
+    assert "| walker_6_main | — | — | 1171 (833) | 729 (136) |" in text
 
 
 def test_a_stopped_job_resumes_only_from_its_own_checkpoint(tmp_path):
