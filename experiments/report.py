@@ -241,7 +241,7 @@ def chapter6(walker: dict[str, Job], topology: dict[str, Job], figures: pathlib.
         lines += ["", f"![walker++]({rel}/fig6_4_walker.png)", ""]
     else:
         lines += ["walker++ (figure 6.4): not run yet.", ""]
-    columns = list(walker) or ["amorpheus", "smp"]
+    columns = list(walker) or [job.name for job in EXPERIMENTS["ch6-walker"]]  # before any has run
     lines += [
         "Zero-shot on the walker++ test robots (Table 6.1):",
         "",
