@@ -195,7 +195,9 @@ def chapter5(jobs: dict[str, Job], figures: pathlib.Path, rel: str) -> list[str]
             "fraction clipped",
         )
         lines += ["", f"![KL]({rel}/fig5_11_kl.png) ![clipped]({rel}/fig5_11_clip.png)"]
-    lines += [""] * (lines[-1] != "") + ["### Zero-shot transfer of the centipede_20 policies (figure 5.8)", ""]
+    if lines[-1]:  # a figure line ends the section above; without figures it already ends blank
+        lines.append("")
+    lines += ["### Zero-shot transfer of the centipede_20 policies (figure 5.8)", ""]
     evals = {k: jobs[f"{k}-c20"].eval("transfer") for k in KINDS if f"{k}-c20" in jobs}
     evals = {k: v for k, v in evals.items() if v}
     if evals:

@@ -90,6 +90,7 @@ def test_report_before_any_job_shows_the_thesis_columns(tmp_path):
     assert "No chapter 5 job has run yet" in text
     assert "| 6 | — | — | — | — | — | — | 0.021 / 0.115 |" in text  # Table 5.1's KL, MLP / GNN
     assert "| walker_6_main | — | — | 1171 (833) | 729 (136) |" in text
+    assert "\n\n\n" not in text  # one blank line between blocks
 
 
 def test_a_stopped_job_resumes_only_from_its_own_checkpoint(tmp_path):
