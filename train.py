@@ -36,7 +36,7 @@ from amorph.algos.ppo import PPO  # noqa: E402
 from amorph.algos.td3 import TD3  # noqa: E402
 from amorph.logging import RunLogger, line  # noqa: E402
 from amorph.models import GraphSpec, make_policy  # noqa: E402
-from amorph.parallel import DEVICE_AXIS, Lifted  # noqa: E402
+from amorph.parallel import DEVICE_AXIS, Lifted, free_bytes  # noqa: E402
 
 LEARNERS = {"ppo": PPO, "td3": TD3}
 
@@ -75,6 +75,24 @@ def resolve_devices(config: config_lib.Config) -> config_lib.Config:
     return dataclasses.replace(config, devices=config.devices or available)
 
 
+def check_memory(runner: Lifted, config: config_lib.Config) -> None:
+    """Refuse, before anything is allocated, a TD3 run whose replay buffers cannot fit the memory
+    of its (first) device: otherwise a host runs out of memory and the process is killed without
+    a word, or the accelerator fails deep inside the first allocation."""
+    learner = runner.learner
+    if not isinstance(learner, TD3):
+        return
+    need = config.seeds * learner.replay_bytes()
+    free = free_bytes(jax.local_devices()[0])
+    if free is not None and need > free:
+        raise ValueError(
+            f"td3.replay_size: {config.seeds} seed(s) x {len(learner.env.morphologies)} morphologies x "
+            f"{config.td3.replay_size:,} transitions need {need / 2**30:.1f} GiB of replay buffer on each "
+            f"device, and {jax.local_devices()[0].platform} device 0 has {free / 2**30:.1f} GiB free; "
+            "lower td3.replay_size or --seeds"
+        )
+
+
 def _compile_update_meanwhile(runner, like) -> concurrent.futures.Future:
     """Compile the update from the state's shapes in a thread while the initial state is built
     (or restored): the compiled program lands in the persistent compilation cache, where the first
@@ -107,6 +125,7 @@ def run(config: config_lib.Config, run_dir: pathlib.Path, resume: bool, max_upda
     run_dir = pathlib.Path(run_dir)
     runner = lifted(config)
     learner = runner.learner
+    check_memory(runner, config)
     built = time.perf_counter()
     dirs = checkpoint.seed_dirs(config, run_dir)
     managers = [checkpoint.manager(d) for d in dirs]

@@ -22,6 +22,40 @@ def device_mesh(devices: int) -> jax.sharding.Mesh:
     return jax.make_mesh((devices,), (DEVICE_AXIS,), axis_types=(jax.sharding.AxisType.Auto,))
 
 
+def free_bytes(device: jax.Device) -> int | None:
+    """What `device` can still allocate: an accelerator's pool limit less what is in use, or on a
+    CPU the host's available memory (/proc/meminfo); None where neither is known."""
+    stats = device.memory_stats()
+    if stats and "bytes_limit" in stats:
+        return stats["bytes_limit"] - stats.get("bytes_in_use", 0)
+    try:
+        with open("/proc/meminfo") as f:
+            fields = dict(line.split(":", 1) for line in f)
+        return int(fields["MemAvailable"].split()[0]) * 1024
+    except (OSError, KeyError, ValueError):
+        return None
+
+
+def _buffers(x: jax.Array) -> tuple[int, ...]:
+    return tuple(shard.data.unsafe_buffer_pointer() for shard in x.addressable_shards)
+
+
+def own_buffers(tree):
+    """`tree` with a fresh copy of every leaf whose device buffer an earlier leaf holds too."""
+    seen: set[int] = set()
+
+    def own(x):
+        if not isinstance(x, jax.Array):
+            return jnp.array(x)
+        ptrs = _buffers(x)
+        if seen.intersection(ptrs):
+            return jnp.array(x, copy=True)
+        seen.update(ptrs)
+        return x
+
+    return jax.tree.map(own, tree)
+
+
 class Lifted:
     """`init()` and `update(state)` of `learner` over `seeds` (PRNG seeds) and `devices`."""
 
@@ -48,6 +82,8 @@ class Lifted:
     def init(self):
         """The initial state, every leaf its own buffer: `update` donates its input, and a buffer
         held twice (an environment's first observation is also its last_obs) cannot be donated.
+        Only the second and later holders of a buffer are copied, so a replay buffer of many GB is
+        not held twice while the state is built.
 
         It runs eagerly; the learners jit their environment reset, the one costly part. Jitted
         whole, the orthogonal initialisers' batched QR factorisations (twin critics, seeds) can run
@@ -56,7 +92,7 @@ class Lifted:
             state = self._init_device(0)
         else:
             state = jax.vmap(self._init_device)(jnp.arange(self.devices))
-        return self.place(jax.tree.map(lambda x: jnp.array(x, copy=True), state))
+        return self.place(own_buffers(state))
 
     def sharding(self) -> jax.sharding.Sharding:
         """Where a state lives: the first local device, or split over the mesh's device axis."""

@@ -18,7 +18,7 @@ import envs
 from amorph.algos.ppo import PPO, PPOConfig
 from amorph.models import GraphSpec, PolicyConfig, make_policy
 from amorph.normalizer import Normalizer
-from amorph.parallel import DEVICE_AXIS, Lifted, device_mesh
+from amorph.parallel import DEVICE_AXIS, Lifted, _buffers, device_mesh, own_buffers
 from envs.probes import ProbeEnv
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -48,6 +48,14 @@ def test_seeds_are_vmapped_and_independent():
         single, _ = step(single)
     for a, b in zip(jax.tree.leaves(runner.seed_slice(state, 1)), jax.tree.leaves(single), strict=True):
         np.testing.assert_allclose(a, b, rtol=2e-4, atol=2e-5)
+
+
+def test_own_buffers_copies_only_a_buffer_held_twice():
+    x, y = jnp.arange(3.0), jnp.ones(2)
+    out = own_buffers({"a": x, "b": x, "c": y})
+    assert out["a"] is x and out["c"] is y  # held once: not copied
+    assert _buffers(out["b"]) != _buffers(x)
+    np.testing.assert_array_equal(out["b"], x)
 
 
 def _child(out: pathlib.Path) -> None:

@@ -134,6 +134,18 @@ def test_td3_config_errors_name_the_field():
         dataclasses.replace(TINY_TD3, policy=PolicyConfig(kind="mlp", squash=False))
 
 
+def test_replay_bytes_match_the_buffer_and_a_buffer_too_large_is_refused(tmp_path, monkeypatch):
+    learner = train.lifted(train.resolve_devices(TINY_TD3)).learner
+    replay = jax.eval_shape(learner.init, jax.random.PRNGKey(0)).replay
+    arrays = (replay.obs, replay.next_obs, replay.action, replay.reward, replay.terminal)
+    assert learner.replay_bytes() == sum(x.size * x.dtype.itemsize for x in arrays)
+    # 2 seeds need twice one seed's buffer: refused with 1.5 buffers free, before anything is written
+    monkeypatch.setattr(train, "free_bytes", lambda device: 3 * learner.replay_bytes() // 2)
+    with pytest.raises(ValueError, match=r"td3.replay_size: 2 seed\(s\) x 1 morphologies x 256 transitions"):
+        train.run(dataclasses.replace(TINY_TD3, seeds=2), tmp_path / "run", resume=False)
+    assert not (tmp_path / "run").exists()
+
+
 def test_td3_improves_cheetah_reward_for_two_vmapped_seeds(tmp_path):
     """40 updates of 256 steps on cheetah_2_back, two seeds in one jit: in each seed the mean reward
     per control step of the last 5 updates beats the first 5 (random warm-up) by at least 0.2

@@ -143,6 +143,12 @@ class TD3:
         self.mask = jnp.asarray(env.node_mask)
 
     # ------------------------------------------------------------------------------ helpers
+    def replay_bytes(self) -> int:
+        """Bytes of one seed's replay buffer on one device: obs and next_obs [T, B, N, F], the
+        action [T, B, N], reward and terminal [T, B], float32."""
+        b, n, f = self.env.batch_size, self.env.max_nodes, self.env.feature_size
+        return 4 * self.capacity * b * (2 * n * f + n + 2)
+
     def policy_input(self, state: TD3State):
         """obs -> what the trained policy acts on: TD3 acts on raw features, as SMP and Amorpheus."""
         return lambda obs: obs
