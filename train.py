@@ -83,12 +83,13 @@ def check_memory(runner: Lifted, config: config_lib.Config) -> None:
     if not isinstance(learner, TD3):
         return
     need = config.seeds * learner.replay_bytes()
-    free = free_bytes(jax.local_devices()[0])
+    device = jax.local_devices()[0]
+    free = free_bytes(device)
     if free is not None and need > free:
         raise ValueError(
             f"td3.replay_size: {config.seeds} seed(s) x {len(learner.env.morphologies)} morphologies x "
             f"{config.td3.replay_size:,} transitions need {need / 2**30:.1f} GiB of replay buffer on each "
-            f"device, and {jax.local_devices()[0].platform} device 0 has {free / 2**30:.1f} GiB free; "
+            f"device, and {device.platform} device 0 has {free / 2**30:.1f} GiB free; "
             "lower td3.replay_size or --seeds"
         )
 

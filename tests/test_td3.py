@@ -137,8 +137,8 @@ def test_td3_config_errors_name_the_field():
 def test_replay_bytes_match_the_buffer_and_a_buffer_too_large_is_refused(tmp_path, monkeypatch):
     learner = train.lifted(train.resolve_devices(TINY_TD3)).learner
     replay = jax.eval_shape(learner.init, jax.random.PRNGKey(0)).replay
-    arrays = (replay.obs, replay.next_obs, replay.action, replay.reward, replay.terminal)
-    assert learner.replay_bytes() == sum(x.size * x.dtype.itemsize for x in arrays)
+    assert learner.replay_bytes() == sum(x.size * x.dtype.itemsize for x in jax.tree.leaves(replay))
+    assert learner.replay_bytes() > 4 * 2 * 256 * learner.env.max_nodes * learner.env.feature_size  # obs, next_obs
     # 2 seeds need twice one seed's buffer: refused with 1.5 buffers free, before anything is written
     monkeypatch.setattr(train, "free_bytes", lambda device: 3 * learner.replay_bytes() // 2)
     with pytest.raises(ValueError, match=r"td3.replay_size: 2 seed\(s\) x 1 morphologies x 256 transitions"):

@@ -77,6 +77,19 @@ class Replay:
     pos: jax.Array  # [] next row to write
     size: jax.Array  # [] rows filled
 
+    @classmethod
+    def empty(cls, t: int, b: int, n: int, f: int) -> Replay:
+        """A buffer of t rows of B environments, N nodes and F features per node."""
+        return cls(
+            obs=jnp.zeros((t, b, n, f)),
+            next_obs=jnp.zeros((t, b, n, f)),
+            action=jnp.zeros((t, b, n)),
+            reward=jnp.zeros((t, b)),
+            terminal=jnp.zeros((t, b)),
+            pos=jnp.zeros((), jnp.int32),
+            size=jnp.zeros((), jnp.int32),
+        )
+
     def add(self, rows: dict) -> Replay:
         """Write [t, B, ...] rows at pos; the capacity is a multiple of t, so a block never wraps."""
         fields = {k: jax.lax.dynamic_update_slice_in_dim(getattr(self, k), x, self.pos, 0) for k, x in rows.items()}
@@ -144,10 +157,10 @@ class TD3:
 
     # ------------------------------------------------------------------------------ helpers
     def replay_bytes(self) -> int:
-        """Bytes of one seed's replay buffer on one device: obs and next_obs [T, B, N, F], the
-        action [T, B, N], reward and terminal [T, B], float32."""
-        b, n, f = self.env.batch_size, self.env.max_nodes, self.env.feature_size
-        return 4 * self.capacity * b * (2 * n * f + n + 2)
+        """Bytes of one seed's replay buffer on one device (from its shapes; nothing allocated)."""
+        shape = (self.capacity, self.env.batch_size, self.env.max_nodes, self.env.feature_size)
+        empty = jax.eval_shape(lambda: Replay.empty(*shape))
+        return sum(x.size * x.dtype.itemsize for x in jax.tree.leaves(empty))
 
     def policy_input(self, state: TD3State):
         """obs -> what the trained policy acts on: TD3 acts on raw features, as SMP and Amorpheus."""
@@ -181,17 +194,7 @@ class TD3:
         }
         opts = self._optimizers(params)
         opt_state = {name: opts[name].init(params[name]) for name in opts}
-        b, n, f = obs.nodes.shape
-        t = self.capacity
-        replay = Replay(
-            obs=jnp.zeros((t, b, n, f)),
-            next_obs=jnp.zeros((t, b, n, f)),
-            action=jnp.zeros((t, b, n)),
-            reward=jnp.zeros((t, b)),
-            terminal=jnp.zeros((t, b)),
-            pos=jnp.zeros((), jnp.int32),
-            size=jnp.zeros((), jnp.int32),
-        )
+        replay = Replay.empty(self.capacity, *obs.nodes.shape)
         zero = jnp.zeros((), jnp.int32)
         return TD3State(params, params, opt_state, replay, env_state, k_run, zero, zero, zero)
 
