@@ -84,13 +84,15 @@ def check_memory(runner: Lifted, config: config_lib.Config) -> None:
         return
     need = config.seeds * learner.replay_bytes()
     device = jax.local_devices()[0]
+    # a CPU's devices (forced host devices) share the host's memory: all their buffers count
+    sharing = runner.devices if device.platform == "cpu" else 1
     free = free_bytes(device)
-    if free is not None and need > free:
+    if free is not None and sharing * need > free:
+        where = f"{sharing} cpu devices share" if sharing > 1 else f"{device.platform} device 0 has"
         raise ValueError(
             f"td3.replay_size: {config.seeds} seed(s) x {len(learner.env.morphologies)} morphologies x "
             f"{config.td3.replay_size:,} transitions need {need / 2**30:.1f} GiB of replay buffer on each "
-            f"device, and {device.platform} device 0 has {free / 2**30:.1f} GiB free; "
-            "lower td3.replay_size or --seeds"
+            f"device, and {where} {free / 2**30:.1f} GiB free; lower td3.replay_size or --seeds"
         )
 
 

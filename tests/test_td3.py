@@ -2,6 +2,7 @@
 
 import dataclasses
 import shutil
+import types
 
 import jax
 import jax.numpy as jnp
@@ -144,6 +145,11 @@ def test_replay_bytes_match_the_buffer_and_a_buffer_too_large_is_refused(tmp_pat
     with pytest.raises(ValueError, match=r"td3.replay_size: 2 seed\(s\) x 1 morphologies x 256 transitions"):
         train.run(dataclasses.replace(TINY_TD3, seeds=2), tmp_path / "run", resume=False)
     assert not (tmp_path / "run").exists()
+    # two forced CPU devices share the host's memory: one seed's buffer on each needs 2 buffers
+    two_cpu_devices = types.SimpleNamespace(learner=learner, devices=2)
+    with pytest.raises(ValueError, match="2 cpu devices share"):
+        train.check_memory(two_cpu_devices, TINY_TD3)
+    train.check_memory(types.SimpleNamespace(learner=learner, devices=1), TINY_TD3)
 
 
 def test_td3_improves_cheetah_reward_for_two_vmapped_seeds(tmp_path):
