@@ -108,12 +108,18 @@ class RunLogger:
         return out
 
 
+def _episode_stat(x: float, width: int) -> str:
+    """A mean over the episodes that ended in an update; until one has ended there is none."""
+    return f"{'none yet' if np.isnan(x) else f'{x:.1f}':>{width}}"
+
+
 def line(row: dict, shown: tuple[str, ...], note: str = "") -> str:
     """The progress line: update, steps, steps/s, mean return and episode length, reward per step,
     two loss metrics."""
     text = (
         f"update {row['update']:5d}  steps {row['env_steps']:>10,d}  {row['steps_per_s']:9.0f} steps/s  "
-        f"return {row['mean_return']:9.1f}  length {row['mean_length']:6.1f}  reward/step {row['step_reward']:7.3f}"
+        f"return {_episode_stat(row['mean_return'], 9)}  length {_episode_stat(row['mean_length'], 8)}  "
+        f"reward/step {row['step_reward']:7.3f}"
     )
     for key in shown:
         text += f"  {key} {row[key]:.4g}"
