@@ -109,8 +109,8 @@ class RunLogger:
 
 
 def _episode_stat(x: float, width: int) -> str:
-    """A mean over the episodes that ended in an update; until one has ended there is none."""
-    return f"{'none yet' if np.isnan(x) else f'{x:.1f}':>{width}}"
+    """A mean over the episodes that ended during the update: "-" where none did."""
+    return f"{'-' if np.isnan(x) else f'{x:.1f}':>{width}}"
 
 
 def line(row: dict, shown: tuple[str, ...], note: str = "") -> str:
@@ -118,7 +118,7 @@ def line(row: dict, shown: tuple[str, ...], note: str = "") -> str:
     two loss metrics."""
     text = (
         f"update {row['update']:5d}  steps {row['env_steps']:>10,d}  {row['steps_per_s']:9.0f} steps/s  "
-        f"return {_episode_stat(row['mean_return'], 9)}  length {_episode_stat(row['mean_length'], 8)}  "
+        f"return {_episode_stat(row['mean_return'], 9)}  length {_episode_stat(row['mean_length'], 6)}  "
         f"reward/step {row['step_reward']:7.3f}"
     )
     for key in shown:

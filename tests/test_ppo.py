@@ -270,9 +270,9 @@ def test_default_ppo_run_improves_reward(tmp_path):
     assert last > first + 0.1, (first, last)
 
 
-def test_the_progress_line_says_when_no_episode_has_ended_yet():
+def test_the_progress_line_marks_an_update_in_which_no_episode_ended():
     row = {"update": 3, "env_steps": 6144, "steps_per_s": 250.0, "step_reward": 0.3, "approx_kl": 0.00121}
     waiting = progress_line({**row, "mean_return": float("nan"), "mean_length": float("nan")}, ("approx_kl",))
-    assert "return  none yet  length none yet  reward/step   0.300  approx_kl 0.00121" in waiting
+    assert "return         -  length      -  reward/step   0.300  approx_kl 0.00121" in waiting
     ended = progress_line({**row, "mean_return": 346.24, "mean_length": 1000.0}, ())
-    assert "return     346.2  length   1000.0  reward/step" in ended and "nan" not in waiting + ended
+    assert "return     346.2  length 1000.0  reward/step" in ended and "nan" not in waiting + ended
