@@ -245,9 +245,11 @@ def _restore(runner, managers, dirs, like):
     fresh = runner.init()
     parts = [checkpoint.restore_portable(d, runner.seed_slice(fresh, i)) for i, d in enumerate(dirs)]
     update = checkpoint.latest_portable(dirs[0])
+    lean = any(checkpoint.portable_is_lean(d) for d in dirs)
+    learner = "the parameters as saved, targets set to them and a fresh optimiser" if lean else "the learner as saved"
     print(
-        f"resumed from the portable export of update {update} ({checkpoint.portable_dir(dirs[0])}): "
-        "the learner as saved, the environments from fresh start states"
+        f"resumed from the {'lean ' if lean else ''}portable export of update {update} "
+        f"({checkpoint.portable_dir(dirs[0])}): {learner}, the environments from fresh start states"
         + (" and an empty replay buffer" if hasattr(fresh, "replay") else ""),
         flush=True,
     )

@@ -9,6 +9,12 @@ counters; a few MB where the whole state of thousands of MJX environments takes 
 folder moved to another machine without its checkpoints resumes from it: the learner exactly,
 the environments from fresh start states (and TD3's replay buffer empty); eval.py reads only the
 export (`restore_learner`) where it is as new as the checkpoint.
+
+A *lean* export (`lean_export`) leaves out the optimiser state and the target networks as well:
+for TD3 with a transformer those are three quarters of the bytes (19 MB a seed for Amorpheus),
+more than a device call can carry. TD3 resumes from one with its parameters as saved, the targets
+set to them and a fresh Adam (its learning rate is constant, so no schedule restarts); that is a
+warm start, not an exact resume, and train.py says so.
 """
 
 from __future__ import annotations
@@ -133,17 +139,49 @@ def save_portable(run_dir: pathlib.Path, step: int, state) -> pathlib.Path:
     return path
 
 
+LEAN_DROPPED = ("opt_state", "target")  # what a lean export leaves out
+
+
+def lean_export(data: bytes) -> bytes:
+    """The bytes of a portable export without its optimiser state and target networks (see the
+    module docstring); for TD3 only, whose optimiser holds no learning-rate schedule."""
+    saved = serialization.msgpack_restore(data)
+    if "target" not in saved:
+        raise ValueError("only a TD3 export (one with target networks) can be made lean")
+    return serialization.msgpack_serialize({k: v for k, v in saved.items() if k not in LEAN_DROPPED})
+
+
+def _read_export(path: pathlib.Path) -> dict:
+    try:
+        return serialization.msgpack_restore(path.read_bytes())
+    except Exception as err:  # noqa: BLE001 (msgpack raises assorted errors on bad data)
+        raise ValueError(f"{path} does not match this model or is corrupt ({type(err).__name__}: {err})") from None
+
+
+def portable_is_lean(run_dir: pathlib.Path) -> bool:
+    """Whether the newest portable export in `run_dir` is a lean one."""
+    step = latest_portable(run_dir)
+    return step is not None and "opt_state" not in _read_export(portable_dir(run_dir) / f"{step}.msgpack")
+
+
 def restore_portable(run_dir: pathlib.Path, fresh):
     """`fresh` (a new initial state of the same config) with the newest portable export's learner
-    fields in place of its own; its environments (and replay buffer) stay fresh."""
+    fields in place of its own; its environments (and replay buffer) stay fresh. From a lean
+    export, the optimiser stays fresh too and the targets are set to the saved parameters."""
     step = latest_portable(run_dir)
     if step is None:
         raise FileNotFoundError(f"{portable_dir(run_dir)}: no portable export to resume from")
     path = portable_dir(run_dir) / f"{step}.msgpack"
+    saved = _read_export(path)
     target = _portable_fields(fresh)
+    lean = isinstance(saved, dict) and "opt_state" not in saved and "target" in target
+    if lean:
+        target = {k: v for k, v in target.items() if k not in LEAN_DROPPED}
+    elif isinstance(saved, dict) and "opt_state" not in saved and "opt_state" in target:
+        raise ValueError(f"{path} is a lean export (no optimiser state); only TD3 resumes from one")
     try:
-        loaded = serialization.from_state_dict(target, serialization.msgpack_restore(path.read_bytes()))
-    except Exception as err:  # noqa: BLE001 (msgpack and flax raise assorted errors on bad data)
+        loaded = serialization.from_state_dict(target, saved)
+    except Exception as err:  # noqa: BLE001 (flax raises assorted errors on a mismatched tree)
         raise ValueError(f"{path} does not match this model or is corrupt ({type(err).__name__}: {err})") from None
     for (where, want), got in zip(jax.tree_util.tree_leaves_with_path(target), jax.tree.leaves(loaded), strict=True):
         if np.shape(got) != np.shape(want):
@@ -152,6 +190,8 @@ def restore_portable(run_dir: pathlib.Path, fresh):
                 f"{path} does not match this model: {name} has shape {np.shape(got)}, not {np.shape(want)}"
             )
     loaded = jax.tree.map(lambda x, like: jnp.asarray(x, like.dtype), loaded, target)
+    if lean:
+        loaded["target"] = loaded["params"]
     return fresh.replace(**loaded)
 
 

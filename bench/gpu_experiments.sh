@@ -2,10 +2,13 @@
 # experiments/run.py on the device, continuing from what earlier sessions brought back:
 #   bench/gpu_experiments.sh ch5-scaling --only snowflake-c20 --budget-s 330
 # Reads, where present, experiments/resume.tgz (committed: the partial jobs' run folders without
-# checkpoints, i.e. logs, job records and portable exports) and .carry/jaxcache.tgz.part-* (the
-# compilation cache, carried within a session); writes OUT/runs.tgz, OUT/results.tgz
-# (experiments/results) and, up to 30 MB, the cache in 15 MB parts. Then, here:
-#   tar -xzf runs.tgz -C experiments/runs; tar -xzf results.tgz; cp runs.tgz experiments/resume.tgz
+# checkpoints, i.e. logs, job records and portable exports, TD3's lean) and .carry/jaxcache.tgz.part-*
+# (the compilation cache, carried within a session where the working tree leaves room: a call
+# carries 64 MiB in all, the wheels 23 MB of it). Writes OUT/runs.tgz.part-* (15 MB each: a file
+# that comes back holds at most 16 MiB), OUT/results.tgz (experiments/results) and, where the
+# whole still fits what comes back (8 files, 64 MiB), the cache in 15 MB parts. Then, here:
+#   cat runs.tgz.part-* > runs.tgz; tar -xzf runs.tgz -C experiments/runs; tar -xzf results.tgz
+#   cp runs.tgz experiments/resume.tgz
 # and commit both, so that a later session (whose checkout holds no ignored files) continues the
 # jobs. Calls chained on one warm machine (the device keeps ignored files between calls) continue
 # a job from its whole checkpoint, a TD3 job's replay buffer included; a fresh machine continues
@@ -18,10 +21,16 @@ mkdir -p experiments/runs
 ls .carry/jaxcache.tgz.part-* > /dev/null 2>&1 && cat .carry/jaxcache.tgz.part-* | tar --keep-newer-files -xzf - -C /tmp 2>/dev/null
 card | tee "$out/card.txt"
 python3 experiments/run.py "$@" 2>&1 | quiet
-python3 experiments/run.py --pack "$out/runs.tgz"
+python3 experiments/run.py --pack /tmp/runs.tgz
+split -b 15000000 /tmp/runs.tgz "$out/runs.tgz.part-"
 tar -czf "$out/results.tgz" experiments/results
 tar -czf /tmp/jaxcache.tgz -C /tmp jaxcache 2>/dev/null
-if [ "$(stat -c %s /tmp/jaxcache.tgz 2>/dev/null || echo 0)" -lt 30000000 ]; then
+used=$(du -cb "$out" | tail -1 | cut -f1)
+cache=$(stat -c %s /tmp/jaxcache.tgz 2>/dev/null || echo 0)
+files=$(($(ls "$out" | wc -l) + (cache + 14999999) / 15000000))
+if [ $((used + cache)) -lt 60000000 ] && [ "$files" -le 8 ]; then
     split -b 15000000 /tmp/jaxcache.tgz "$out/jaxcache.tgz.part-"
+else
+    echo "compilation cache ($((cache / 1000000)) MB) left behind: it would not fit what comes back"
 fi
 tail -n 3 experiments/runs/full/*/*/seed_*/progress.csv 2>/dev/null || true

@@ -21,7 +21,7 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "experiments"))
 
-from run import CENTIPEDES, EXPERIMENTS, PORTABLE, PORTABLE_TD3  # noqa: E402
+from run import CENTIPEDES, EXPERIMENTS, PORTABLE, PORTABLE_LEAN, PORTABLE_TD3  # noqa: E402
 
 from plot import group_curve, read_csv  # noqa: E402
 
@@ -115,6 +115,7 @@ _CONTINUED = {  # how a resume continued (run.py's record) -> what the status ta
     "checkpoint": "from its checkpoint",
     PORTABLE: "from its export, fresh environments",
     PORTABLE_TD3: "from its export, fresh environments, replay buffer emptied",
+    PORTABLE_LEAN: "from its parameters (fresh optimiser and targets), fresh environments, replay buffer emptied",
 }
 
 
@@ -288,7 +289,6 @@ def _value_at(job: Job, metric: str, steps: int) -> float:
     return float(np.mean(values)) if values else float("nan")
 
 
-UPDATES_1E7 = 10_000_000 // 32_768  # updates of 1,024 environments x 32 steps in 1e7 steps
 MINIBATCH_METRICS = {  # progress.csv column: (row label, format)
     "mean_return": ("episode return", "{:.1f}"),
     "mean_length": ("episode length (control steps)", "{:.1f}"),
@@ -299,26 +299,28 @@ MINIBATCH_METRICS = {  # progress.csv column: (row label, format)
 }
 
 
-def minibatch(big: dict[str, Job], scaling: dict[str, Job], figures: pathlib.Path, rel: str) -> list[str]:
-    """The Snowflake centipede_20 job at minibatches of 2,048 (ch5-minibatch) against the same job at
-    the thesis's 256 (ch5-scaling), compared at the env steps both have reached."""
-    lines = ["### Minibatch size: Adam steps per sample (Snowflake, centipede_20)", ""]
-    compared = {  # label: (job, minibatch size)
-        "minibatch 2,048": (big.get("snowflake-c20-mb2048"), 2048),
-        "minibatch 256": (scaling.get("snowflake-c20"), 256),
+def minibatch(jobs_by_exp: dict[str, dict[str, Job]], figures: pathlib.Path, rel: str) -> list[str]:
+    """The Snowflake centipede_20 job at three batch settings (ch5-scaling, ch5-minibatch,
+    ch5-batch), compared at the env steps all that have run have reached."""
+    lines = ["### Batch and minibatch size: updates and Adam steps (Snowflake, centipede_20)", ""]
+    compared = {  # label: (job, steps per seed and update, minibatch size)
+        "32,768 per update, minibatch 2,048": (jobs_by_exp["ch5-minibatch"].get("snowflake-c20-mb2048"), 32_768, 2048),
+        "32,768 per update, minibatch 256": (jobs_by_exp["ch5-scaling"].get("snowflake-c20"), 32_768, 256),
+        "2,048 per update, minibatch 256": (jobs_by_exp["ch5-batch"].get("snowflake-c20-b2048"), 2048, 256),
     }
-    jobs = {label: job for label, (job, _) in compared.items() if job is not None}
+    jobs = {label: job for label, (job, _, _) in compared.items() if job is not None}
     if not jobs:
         return lines + ["Not run yet.", ""]
-    # Adam steps: updates x epochs x minibatches per update
-    adam = {label: UPDATES_1E7 * 10 * (32_768 // compared[label][1]) for label in jobs}
+    updates = {label: 10_000_000 // compared[label][1] for label in jobs}
+    adam = {label: updates[label] * 10 * (compared[label][1] // compared[label][2]) for label in jobs}  # 10 epochs
     common = min(j.meta["env_steps"] for j in jobs.values())
     lines += [
-        f"Both at {common:,} env steps per seed (mean over seeds); 32,768 steps per update, 10 epochs. The",
-        "thesis's 2,048-step batches in minibatches of 256 took about 390,000 Adam steps in 1e7 steps.",
+        f"All at {common:,} env steps per seed (mean over seeds), 10 epochs per update. The thesis's",
+        "2,048-step batches in minibatches of 256 took 4,883 updates and about 390,000 Adam steps in 1e7 steps.",
         "",
         "| | " + " | ".join(jobs) + " |",
         "|---|" + "---|" * len(jobs),
+        "| updates in 1e7 env steps | " + " | ".join(f"{updates[k]:,}" for k in jobs) + " |",
         "| Adam steps in 1e7 env steps | " + " | ".join(f"{adam[k]:,}" for k in jobs) + " |",
     ]
     for metric, (label, fmt) in MINIBATCH_METRICS.items():
@@ -353,7 +355,7 @@ def report(results: pathlib.Path, out: pathlib.Path) -> str:
         *_status_table(jobs),
         "",
         *chapter5(jobs["ch5-scaling"], figures, rel),
-        *minibatch(jobs["ch5-minibatch"], jobs["ch5-scaling"], figures, rel),
+        *minibatch(jobs, figures, rel),
         *frozen(jobs["ch5-frozen"], figures, rel),
         *chapter6(jobs["ch6-walker"], jobs["ch6-topology"], figures, rel),
         "## Commands",

@@ -13,13 +13,14 @@ progress CSVs per seed, eval.json files and meta.json (command, card, date, wall
 whether the run reached its planned steps). A job that already finished is skipped; one that ran
 out of the budget keeps what it logged and is marked partial, so every session adds results. A
 partial job whose run folder is still there (a later call on the same machine) resumes from its
-last checkpoint (every CHECKPOINT_EVERY updates); its wall time adds up over the calls. The run
+last checkpoint (every CHECKPOINT_EVERY updates of the default batch); its wall time adds up over the calls. The run
 folder holds the job's own record (JOB_RECORD, its log), of which results/ gets copies, so a
 working tree that brings older copies of results/ (a device call re-sends the checkout) changes
 nothing. To go on on another machine, `--pack runs.tgz` writes the run folders without their
-checkpoints (logs, records and the portable exports of the learners: a few MB); unpacked into
-experiments/runs/ there, a partial job continues from its export with fresh environments (and TD3
-with an empty replay buffer), which its record lists call by call.
+checkpoints (logs, records and the newest portable export of each seed, TD3's made lean); unpacked
+into experiments/runs/ there, a partial job continues from its export with fresh environments
+(PPO exactly; TD3 from its parameters, with fresh targets and optimiser and an empty replay
+buffer), which its record lists call by call.
 
 `--scale smoke` shrinks every job to a few updates on a handful of environments and writes to
 experiments/results-smoke/ (a check of the pipeline, never a result).
@@ -31,6 +32,7 @@ import argparse
 import concurrent.futures
 import dataclasses
 import datetime
+import io
 import json
 import os
 import pathlib
@@ -51,8 +53,7 @@ TRANSFER = (6, 8, 10, 12, 14, 18, 20)  # zero-shot sizes of figure 5.8
 # GPU-sized batches (the thesis's 2,048-step PPO batches keep a GPU idle; see docs/results.md): 32,768
 # steps per update in minibatches of the thesis's 256, so that 1e7 steps take as many Adam steps as
 # the thesis's (10 epochs x 8 minibatches per 2,048 steps: about 390,000).
-_PPO_GPU = ("--physics", "fast", "--ppo.num_envs", "1024", "--ppo.rollout", "32")
-_PPO_MINIBATCHES = 128
+_PPO_ENVS, _PPO_ROLLOUT, _PPO_MINIBATCHES = 1024, 32, 128
 _TD3_GPU = ("--physics", "fast", "--td3.num_envs", "1024", "--td3.updates_per_step", "0.0625")
 _SMOKE = {  # flags, and env steps for two updates of that batch (walker++ train: 4 morphologies)
     "ppo": (("--ppo.num_envs", "2", "--ppo.rollout", "8", "--ppo.minibatches", "2", "--ppo.epochs", "1"), 32),
@@ -73,12 +74,23 @@ class Job:
     args: tuple[str, ...]  # train.py arguments (without run dir, seeds, steps)
     total_steps: int = 10_000_000
     evals: tuple[Eval, ...] = ()
+    checkpoint_every: int = CHECKPOINT_EVERY  # updates
 
 
-def _centipede(kind: str, n: int, evals=(), minibatches: int = _PPO_MINIBATCHES, suffix: str = "") -> Job:
-    args = ("--preset", f"{kind}-centipede20", "--morphologies", f"centipede_{n}", *_PPO_GPU)
-    args += ("--ppo.minibatches", str(minibatches))
-    return Job(f"{kind}-c{n}{suffix}", "ppo", args, evals=evals)
+def _centipede(
+    kind: str,
+    n: int,
+    evals=(),
+    minibatches: int = _PPO_MINIBATCHES,
+    suffix: str = "",
+    envs: int = _PPO_ENVS,
+    rollout: int = _PPO_ROLLOUT,
+) -> Job:
+    args = ("--preset", f"{kind}-centipede20", "--morphologies", f"centipede_{n}", "--physics", "fast")
+    args += ("--ppo.num_envs", str(envs), "--ppo.rollout", str(rollout), "--ppo.minibatches", str(minibatches))
+    # a checkpoint every CHECKPOINT_EVERY updates of the default batch's steps, whatever the batch
+    every = max(1, CHECKPOINT_EVERY * _PPO_ENVS * _PPO_ROLLOUT // (envs * rollout))
+    return Job(f"{kind}-c{n}{suffix}", "ppo", args, evals=evals, checkpoint_every=every)
 
 
 _TRANSFER_EVAL = (Eval("transfer", ("--morphologies", ",".join(f"centipede_{n}" for n in TRANSFER))),)
@@ -116,6 +128,10 @@ EXPERIMENTS: dict[str, tuple[Job, ...]] = {
     # the same Snowflake centipede_20 job with 8x fewer, 8x larger minibatches (2,048): compared with
     # ch5-scaling/snowflake-c20 it shows what the number of Adam steps per sample does
     "ch5-minibatch": (_centipede("snowflake", 20, minibatches=16, suffix="-mb2048"),),
+    # the same job at the thesis's batch, 2,048 steps per seed and update (256 environments x 8
+    # steps, 8 minibatches of 256): the same Adam steps per sample as ch5-scaling/snowflake-c20 in
+    # 16x as many updates; PPO's clip bounds how far one update moves the policy (notes.md)
+    "ch5-batch": (_centipede("snowflake", 20, minibatches=8, suffix="-b2048", envs=256, rollout=8),),
     # figure 5.6
     "ch5-frozen": tuple(
         Job(f"centipede_6-{name}", "ppo", _centipede("snowflake", 6).args + ("--policy.frozen", groups))
@@ -134,7 +150,7 @@ def command(job: Job, run_dir: pathlib.Path, total_steps: int, scale: str) -> li
     cmd = [sys.executable, "train.py", *job.args, "--seeds", str(SEEDS), "--total_steps", str(total_steps)]
     if scale == "smoke":
         cmd += list(_SMOKE[job.algo][0])
-    return cmd + ["--checkpoint_every", str(CHECKPOINT_EVERY), "--run-dir", str(run_dir)]
+    return cmd + ["--checkpoint_every", str(job.checkpoint_every), "--run-dir", str(run_dir)]
 
 
 def resumable(job: Job, run_dir: pathlib.Path, total_steps: int, scale: str) -> bool:
@@ -157,18 +173,39 @@ def resumable(job: Job, run_dir: pathlib.Path, total_steps: int, scale: str) -> 
 
 
 STOP_GRACE_S = 90.0  # before the budget ends, train.py is asked to checkpoint and stop
+CHECKPOINT_S = 30.0  # allowed for writing the checkpoint after the last update
 
 
-def _train(cmd: list[str], log, budget: float, env: dict | None = None):
-    """Run train.py for at most `budget` seconds: SIGTERM STOP_GRACE_S before the end (train.py
-    finishes its update, checkpoints and exits), a kill at the end. Its exit code, or "stopped"."""
+def stop_grace(run_dir: pathlib.Path) -> float:
+    """How long before the budget ends train.py is asked to stop: STOP_GRACE_S, or, for a job
+    whose updates take longer (a TD3 walker++ update takes 60-140 s on an H200, and train.py
+    finishes the update it is in before it checkpoints), 1.1 times its slowest update so far
+    plus CHECKPOINT_S, so that the kill at the end never takes a call's updates with it."""
+    slowest = 0.0
+    for csv in sorted(run_dir.glob("seed_*/progress.csv")) or [run_dir / "progress.csv"]:
+        lines = csv.read_text().strip().splitlines()[1:] if csv.exists() else []
+        prev = 0
+        for line in lines:
+            fields = line.split(",")
+            steps, rate = int(fields[1]), float(fields[2])
+            if rate > 0:  # an update's env steps over its rate (0 for a call's first update)
+                slowest = max(slowest, (steps - prev) / rate)
+            prev = steps
+    return max(STOP_GRACE_S, 1.1 * slowest + CHECKPOINT_S)
+
+
+def _train(cmd: list[str], log, budget: float, env: dict | None = None, grace: float | None = None):
+    """Run train.py for at most `budget` seconds: SIGTERM `grace` (STOP_GRACE_S unless given)
+    before the end (train.py finishes its update, checkpoints and exits), a kill at the end. Its
+    exit code, or "stopped"."""
+    grace = STOP_GRACE_S if grace is None else grace
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT, env=env)
     try:
-        return proc.wait(timeout=max(1.0, budget - STOP_GRACE_S))
+        return proc.wait(timeout=max(1.0, budget - grace))
     except subprocess.TimeoutExpired:
         proc.send_signal(signal.SIGTERM)
     try:
-        proc.wait(timeout=STOP_GRACE_S)
+        proc.wait(timeout=grace)
         return "stopped"
     except subprocess.TimeoutExpired:
         proc.kill()
@@ -178,15 +215,20 @@ def _train(cmd: list[str], log, budget: float, env: dict | None = None):
 
 PORTABLE = "portable export (fresh environments)"
 PORTABLE_TD3 = "portable export (fresh environments, empty replay buffer)"
+PORTABLE_LEAN = "lean portable export (parameters only: fresh optimiser, targets = parameters; "
+PORTABLE_LEAN += "fresh environments, empty replay buffer)"
 
 
 def _resume_kind(run_dir: pathlib.Path) -> str:
     from amorph import checkpoint  # noqa: PLC0415
 
     saved = checkpoint.read_config(run_dir)
-    if checkpoint.resume_source(checkpoint.seed_dirs(saved, run_dir)) == "checkpoint":
+    dirs = checkpoint.seed_dirs(saved, run_dir)
+    if checkpoint.resume_source(dirs) == "checkpoint":
         return "checkpoint"
-    return PORTABLE_TD3 if saved.algo == "td3" else PORTABLE
+    if saved.algo != "td3":
+        return PORTABLE
+    return PORTABLE_LEAN if any(checkpoint.portable_is_lean(d) for d in dirs) else PORTABLE_TD3
 
 
 def _device() -> str:
@@ -230,7 +272,7 @@ def run_job(exp: str, job: Job, args) -> dict:
     budget = max(1.0, args.deadline - started)
     print(f"[{exp}/{job.name}] {' '.join(cmd[1:])}", flush=True)
     with open(run_dir / "train.log", "a" if resumed else "w") as log:  # a resumed job's log goes on
-        rc = _train(cmd, log, budget, job_environment(args.parallel))
+        rc = _train(cmd, log, budget, job_environment(args.parallel), stop_grace(run_dir) if resumed else None)
     seeds = sorted(run_dir.glob("seed_*/progress.csv"))
     done = min((_env_steps(c) for c in seeds), default=0)
     wall = round(time.time() - started, 1)
@@ -297,24 +339,40 @@ def job_environment(parallel: int) -> dict:
     return env
 
 
-def pack(out: pathlib.Path, scale: str, runs: pathlib.Path = ROOT / "experiments/runs") -> None:
-    """experiments/runs/SCALE as a .tgz without the checkpoint folders (see the module docstring)."""
+def _is_td3(seed_dir: pathlib.Path) -> bool:
+    """Whether the run whose seed keeps its files in `seed_dir` trains TD3 (config.json is in the
+    run folder: `seed_dir` itself for one seed, its parent for several)."""
+    for folder in (seed_dir, seed_dir.parent):
+        if (folder / "config.json").is_file():
+            return json.loads((folder / "config.json").read_text()).get("algo") == "td3"
+    return False
+
+
+def pack(out: pathlib.Path, scale: str, runs: pathlib.Path = ROOT / "experiments/runs", only=None) -> None:
+    """experiments/runs/SCALE (the jobs named in `only`, or all) as a .tgz without the checkpoint
+    folders and with the newest portable export of each seed only, TD3's made lean: a TD3 export
+    of the Amorpheus transformer takes 19 MB a seed, and a device call carries 64 MiB in all."""
     if not (runs / scale).is_dir():
         print(f"{runs / scale}: no run folders to pack", flush=True)
         return
     from amorph import checkpoint  # noqa: PLC0415
 
-    def keep(info: tarfile.TarInfo):
-        path = pathlib.PurePosixPath(info.name)
-        if "checkpoints" in path.parts:
-            return None
-        if path.parent.name == "portable" and info.isfile():  # the newest export of each seed only
-            newest = checkpoint.latest_portable(runs / path.parent.parent)
-            return info if path.name == f"{newest}.msgpack" else None
-        return info
-
     with tarfile.open(out, "w:gz") as tar:
-        tar.add(runs / scale, arcname=scale, filter=keep)
+        for path in sorted(p for p in (runs / scale).rglob("*") if p.is_file()):
+            rel = path.relative_to(runs)  # SCALE/EXP/JOB/...
+            if "checkpoints" in rel.parts or (only is not None and rel.parts[2] not in only):
+                continue
+            if path.parent.name != "portable":
+                tar.add(path, arcname=str(rel))
+                continue
+            if path.name != f"{checkpoint.latest_portable(path.parent.parent)}.msgpack":
+                continue
+            data = path.read_bytes()
+            if _is_td3(path.parent.parent) and not checkpoint.portable_is_lean(path.parent.parent):
+                data = checkpoint.lean_export(data)
+            info = tar.gettarinfo(path, arcname=str(rel))
+            info.size = len(data)
+            tar.addfile(info, io.BytesIO(data))
     print(f"{out}: {out.stat().st_size / 1e6:.1f} MB; unpack with tar -xzf {out.name} -C experiments/runs", flush=True)
 
 
@@ -331,7 +389,7 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("experiments", nargs="*", help=f"any of {', '.join(EXPERIMENTS)}")
     p.add_argument("--list", action="store_true", help="print every job's train.py command and exit")
-    p.add_argument("--only", nargs="*", default=None, help="job names to run (default: all unfinished)")
+    p.add_argument("--only", nargs="*", default=None, help="job names to run or pack (default: all)")
     p.add_argument("--budget-s", type=float, default=540.0, help="wall-clock budget of this invocation")
     p.add_argument("--total-steps", type=int, default=None, help="override the jobs' 1e7 steps (marked partial)")
     p.add_argument("--scale", choices=["full", "smoke"], default="full")
@@ -344,7 +402,7 @@ def main(argv=None) -> int:
     if args.parallel < 1:
         p.error(f"--parallel must be >= 1, got {args.parallel}")
     if args.pack:
-        pack(pathlib.Path(args.pack), args.scale)
+        pack(pathlib.Path(args.pack), args.scale, only=args.only)
         return 0
     unknown = [e for e in args.experiments if e not in EXPERIMENTS]
     if unknown:

@@ -10,6 +10,7 @@ import time
 
 import numpy as np
 import pytest
+from flax import serialization
 
 from amorph import config as config_lib
 
@@ -79,7 +80,7 @@ def test_report_final_returns_by_hand(tmp_path):
     assert "| 20 | 40 (12) | 100 *partial* |" in text  # s.e. of one seed is undefined: none shown
     assert (tmp_path / "docs" / "media" / "results" / "fig5_7_c20.png").stat().st_size > 0
     # the two minibatch sizes compared where both have been: 500 steps (snowflake-c20's return is 0 there)
-    assert "Both at 500 env steps per seed" in text and "| episode return | 50.0 | 0.0 |" in text
+    assert "All at 500 env steps per seed" in text and "| episode return | 50.0 | 0.0 |" in text
     assert "| Adam steps in 1e7 env steps | 48,800 | 390,400 |" in text
     # no chapter 6 job has run: Table 6.1's rows stand with our cells empty and the thesis's beside them
     assert "| walker_3_main | — | — | 666 (134) | 176 (157) |" in text
@@ -113,14 +114,18 @@ def test_a_stopped_job_resumes_only_from_its_own_checkpoint(tmp_path):
     checkpoint.save(checkpoint.manager(first), 1, {"x": jnp.zeros(2)})
     assert run.resumable(job, run_dir, 1000, "smoke")  # every seed's checkpoint
     assert run._resume_kind(run_dir) == "checkpoint"
+    export = serialization.msgpack_serialize({"params": {"w": np.ones(2)}, "target": {"w": np.ones(2)}, "opt_state": 0})
     for d in (first, *others):  # a folder carried without its checkpoints: every seed's export
         shutil.rmtree(d / "checkpoints")
         (d / "portable").mkdir(parents=True)
-        (d / "portable" / "1.msgpack").write_bytes(b"")
+        (d / "portable" / "1.msgpack").write_bytes(export)
     assert run.resumable(job, run_dir, 1000, "smoke")
     assert run._resume_kind(run_dir) == run.PORTABLE
     checkpoint.write_config(run_dir, dataclasses.replace(config, algo="td3"))  # its record names the lost buffer
     assert run._resume_kind(run_dir) == run.PORTABLE_TD3
+    for d in (first, *others):  # what --pack carries for TD3: its record says what the export lacked
+        (d / "portable" / "1.msgpack").write_bytes(checkpoint.lean_export(export))
+    assert run._resume_kind(run_dir) == run.PORTABLE_LEAN
     checkpoint.write_config(run_dir, config)
     shutil.rmtree(first / "portable")  # exports of two seeds alone: train.py could not resume
     assert not run.resumable(job, run_dir, 1000, "smoke")
@@ -137,12 +142,24 @@ def test_pack_leaves_the_checkpoints_behind(tmp_path):
     for rel in ("checkpoints/20/state", "portable/20.msgpack", "portable/3.msgpack", "progress.csv"):
         (job / rel).parent.mkdir(parents=True, exist_ok=True)
         (job / rel).write_text("x")
+    td3 = tmp_path / "runs/full/ch6-walker/amorpheus"  # TD3's export goes lean: no optimiser, no targets
+    (td3 / "seed_0/portable").mkdir(parents=True)
+    (td3 / "config.json").write_text(json.dumps({"algo": "td3"}))
+    export = {"params": {"w": np.ones(3)}, "target": {"w": np.ones(3)}, "opt_state": {"mu": np.ones(3)}, "update": 4}
+    (td3 / "seed_0/portable/4.msgpack").write_bytes(serialization.msgpack_serialize(export))
     run.pack(tmp_path / "runs.tgz", "full", runs=tmp_path / "runs")
     with tarfile.open(tmp_path / "runs.tgz") as tar:
         names = tar.getnames()
+        lean = tar.extractfile("full/ch6-walker/amorpheus/seed_0/portable/4.msgpack").read()
+        lean = serialization.msgpack_restore(lean)
     assert "full/ch5-scaling/snowflake-c6/seed_0/portable/20.msgpack" in names
     assert "full/ch5-scaling/snowflake-c6/seed_0/progress.csv" in names
     assert not [n for n in names if "checkpoints" in n or "3.msgpack" in n]  # older exports stay too
+    assert sorted(lean) == ["params", "update"] and lean["update"] == 4
+    np.testing.assert_array_equal(lean["params"]["w"], np.ones(3))
+    run.pack(tmp_path / "some.tgz", "full", runs=tmp_path / "runs", only=["amorpheus"])
+    with tarfile.open(tmp_path / "some.tgz") as tar:
+        assert [n.split("/")[2] for n in tar.getnames()] == ["amorpheus", "amorpheus"]
 
 
 @pytest.mark.parametrize("handles", [True, False])
@@ -155,6 +172,21 @@ def test_train_is_asked_to_stop_before_the_budget_ends(tmp_path, monkeypatch, ha
         rc = run._train([sys.executable, "-c", script], log, budget=3.0)
     assert rc == ("stopped" if handles else "killed")
     assert ("asked to stop" in (tmp_path / "log").read_text()) == handles
+
+
+def test_a_job_with_long_updates_is_asked_to_stop_earlier(tmp_path):
+    """TD3's updates outlast STOP_GRACE_S: the grace covers the slowest update seen, by hand."""
+    assert run.stop_grace(tmp_path) == run.STOP_GRACE_S  # nothing logged yet
+    header = "update,env_steps,steps_per_s,mean_return\n"
+    for seed, rate in ((0, 2000.0), (1, 1600.0)):  # 204,800 steps: 102.4 s and 128 s
+        (tmp_path / f"seed_{seed}").mkdir()
+        rows = f"1,204800,0.0,1\n2,409600,{rate},2\n3,614400,4096.0,3\n"
+        (tmp_path / f"seed_{seed}" / "progress.csv").write_text(header + rows)
+    assert run.stop_grace(tmp_path) == pytest.approx(1.1 * 128 + run.CHECKPOINT_S)
+    (tmp_path / "seed_1" / "progress.csv").write_text(header + "1,32768,0.0,1\n2,65536,3276.8,2\n")
+    assert run.stop_grace(tmp_path) == pytest.approx(1.1 * 102.4 + run.CHECKPOINT_S)
+    (tmp_path / "seed_0" / "progress.csv").write_text(header + "1,32768,0.0,1\n2,65536,3276.8,2\n")
+    assert run.stop_grace(tmp_path) == run.STOP_GRACE_S  # 10 s updates: the default
 
 
 def test_parallel_jobs_run_at_once_each_with_its_share_of_gpu_memory(monkeypatch):
@@ -183,15 +215,15 @@ def test_a_job_keeps_its_record_in_its_run_folder_across_calls(tmp_path, monkeyp
     monkeypatch.setattr(run, "ROOT", tmp_path)
     calls = []
 
-    def fake_train(cmd, log, budget, env=None):
+    def fake_train(cmd, log, budget, env=None, grace=None):
         folder = tmp_path / cmd[cmd.index("--resume" if "--resume" in cmd else "--run-dir") + 1]
         calls.append(cmd)
         log.write(f"call {len(calls)}\n")
         for seed in range(run.SEEDS):
             csv = folder / f"seed_{seed}" / "progress.csv"
             csv.parent.mkdir(parents=True, exist_ok=True)
-            rows = [f"{u},{u * 100}" for u in range(1, 1 + 3 * len(calls))]
-            csv.write_text("update,env_steps\n" + "\n".join(rows) + "\n")
+            rows = [f"{u},{u * 100},{50.0 if u > 1 else 0.0}" for u in range(1, 1 + 3 * len(calls))]
+            csv.write_text("update,env_steps,steps_per_s\n" + "\n".join(rows) + "\n")
         return "stopped"
 
     monkeypatch.setattr(run, "_train", fake_train)

@@ -15,6 +15,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 from conftest import _CACHE, tiny_config
+from flax import serialization
 
 import train
 from amorph import checkpoint
@@ -222,6 +223,13 @@ def test_run_folder_without_checkpoints_resumes_from_its_portable_export(tmp_pat
     other = dataclasses.replace(TINY, policy=PolicyConfig(kind="nervenet", hidden=8, steps=1))
     with pytest.raises(ValueError, match="does not match this model"):
         checkpoint.restore_portable(run_dir, train.build(other).init(jax.random.PRNGKey(0)))
+    export = checkpoint.portable_dir(run_dir) / "2.msgpack"
+    with pytest.raises(ValueError, match="only a TD3 export"):  # PPO's schedule lives in its optimiser
+        checkpoint.lean_export(export.read_bytes())
+    saved = serialization.msgpack_restore(export.read_bytes())
+    export.write_bytes(serialization.msgpack_serialize({k: v for k, v in saved.items() if k != "opt_state"}))
+    with pytest.raises(ValueError, match="2.msgpack is a lean export"):
+        checkpoint.restore_portable(run_dir, train.build(TINY).init(jax.random.PRNGKey(0)))
     (checkpoint.portable_dir(run_dir) / "9.msgpack").write_bytes(b"not msgpack")
     with pytest.raises(ValueError, match="9.msgpack does not match this model or is corrupt"):
         checkpoint.restore_portable(run_dir, train.build(TINY).init(jax.random.PRNGKey(0)))

@@ -8,6 +8,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
+from flax import serialization
 
 import envs
 import train
@@ -118,12 +119,31 @@ def test_td3_stop_and_resume_is_bit_identical(tmp_path, capsys):
         np.testing.assert_array_equal(a, b)
     assert (tmp_path / "split" / "progress.csv").read_text().splitlines()[0].endswith("critic_loss,actor_loss,q")
     capsys.readouterr()
+    shutil.copytree(tmp_path / "carried", tmp_path / "lean")
     carried = train.run(checkpoint.read_config(tmp_path / "carried"), tmp_path / "carried", resume=True)
     out = capsys.readouterr().out
     assert "resumed from the portable export of update 2" in out and "an empty replay buffer" in out
     # counters and learning go on; the buffer holds only the two updates since (16 rows each)
     assert int(carried.update) == 4 and int(carried.grad_steps) == int(straight.grad_steps)
     assert int(carried.replay.size) == 2 * 16 < int(straight.replay.size)
+    # A lean export (what experiments/run.py --pack carries for TD3): the parameters as saved,
+    # targets set to them, the optimiser fresh; the counters go on.
+    export = checkpoint.portable_dir(tmp_path / "lean") / "2.msgpack"
+    data = export.read_bytes()
+    full = serialization.msgpack_restore(data)
+    export.write_bytes(checkpoint.lean_export(data))
+    assert checkpoint.portable_is_lean(tmp_path / "lean") and len(export.read_bytes()) < len(data) / 2
+    warm = train.run(checkpoint.read_config(tmp_path / "lean"), tmp_path / "lean", resume=True, max_updates=0)
+    out = capsys.readouterr().out
+    assert "resumed from the lean portable export of update 2" in out and "a fresh optimiser" in out
+    fresh = train.build(TINY_TD3).init(jax.random.PRNGKey(0))
+    assert int(warm.update) == 2 and int(warm.grad_steps) == int(full["grad_steps"])
+    for saved, params, target in zip(
+        jax.tree.leaves(full["params"]), jax.tree.leaves(warm.params), jax.tree.leaves(warm.target), strict=True
+    ):
+        np.testing.assert_array_equal(saved, params)
+        np.testing.assert_array_equal(params, target)
+    jax.tree.map(np.testing.assert_array_equal, warm.opt_state, fresh.opt_state)
 
 
 def test_td3_config_errors_name_the_field():
