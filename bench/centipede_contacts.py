@@ -36,6 +36,28 @@ def _kinds(m) -> list[str]:
     return [m.body(int(m.geom_bodyid[i])).name.rstrip("0123456789_") for i in range(m.ngeom)]
 
 
+def torso_ids(m) -> list[int]:
+    return [i for i in range(m.nbody) if m.body(i).name.startswith("torso_")]
+
+
+def reset(m, d, rng) -> None:
+    """SPEC §2.1's reset noise (without the env's redraw of start states that fail the checks)."""
+    import mujoco  # noqa: PLC0415
+
+    mujoco.mj_resetData(m, d)
+    d.qpos[:] = m.qpos0 + rng.uniform(-0.1, 0.1, m.nq)
+    d.qvel[:] = 0.1 * rng.standard_normal(m.nv)
+    mujoco.mj_forward(m, d)
+
+
+def alive(d, torsos: list[int]) -> bool:
+    """SPEC §2.1's termination, negated: finite, every torso's height in (0.35, 1.15), adjacent
+    torsos less than 0.45 apart in y."""
+    z, y = d.xpos[torsos, 2], d.xpos[torsos, 1]
+    ok = np.isfinite(d.qpos).all() and (z > 0.35).all() and (z < 1.15).all()
+    return bool(ok and (np.abs(np.diff(y)) < 0.45).all())
+
+
 def census(n: int, episodes: int, seed: int = 1) -> dict:
     """Floor contacts of geoms other than the feet, per physics step, split by live / final step."""
     import mujoco  # noqa: PLC0415
@@ -44,13 +66,10 @@ def census(n: int, episodes: int, seed: int = 1) -> dict:
     d = mujoco.MjData(m)
     rng = np.random.default_rng(seed)
     kind = _kinds(m)
-    torsos = [i for i in range(m.nbody) if m.body(i).name.startswith("torso_")]
+    torsos = torso_ids(m)
     live, final, live_steps = collections.Counter(), collections.Counter(), 0
     for ep in range(episodes):
-        mujoco.mj_resetData(m, d)
-        d.qpos[:] = m.qpos0 + rng.uniform(-0.1, 0.1, m.nq)
-        d.qvel[:] = 0.1 * rng.standard_normal(m.nv)
-        mujoco.mj_forward(m, d)
+        reset(m, d, rng)
         phase, held = rng.uniform(0, 2 * np.pi, m.nu), np.zeros(m.nu)
         for t in range(1000):
             if ep % 3 == 0:
@@ -67,11 +86,9 @@ def census(n: int, episodes: int, seed: int = 1) -> dict:
                     g = c.geom2 if m.geom_type[c.geom1] == mujoco.mjtGeom.mjGEOM_PLANE else c.geom1
                     if kind[g] != "frontFoot":
                         seen[kind[g]] += 1
-            z, y = d.xpos[torsos, 2], d.xpos[torsos, 1]
-            alive = np.isfinite(d.qpos).all() and (z > 0.35).all() and (z < 1.15).all()
-            alive = alive and (np.abs(np.diff(y)) < 0.45).all()
-            (live if alive else final).update(seen)
-            if not alive:
+            up = alive(d, torsos)
+            (live if up else final).update(seen)
+            if not up:
                 break
             live_steps += 1
     return {
