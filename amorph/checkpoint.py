@@ -11,10 +11,10 @@ the environments from fresh start states (and TD3's replay buffer empty); eval.p
 export (`restore_learner`) where it is as new as the checkpoint.
 
 A *lean* export (`lean_export`) leaves out the optimiser state and the target networks as well:
-for TD3 with a transformer those are three quarters of the bytes (19 MB a seed for Amorpheus),
-more than a device call can carry. TD3 resumes from one with its parameters as saved, the targets
-set to them and a fresh Adam (its learning rate is constant, so no schedule restarts); that is a
-warm start, not an exact resume, and train.py says so.
+for TD3 those are three quarters of the bytes (an Amorpheus export takes 19 MB a seed, a lean one
+4.8 MB), which is what moving many run folders between machines costs. TD3 resumes from one with
+its parameters as saved, the targets set to them and a fresh Adam (its learning rate is
+constant, so no schedule restarts); that is a warm start, not an exact resume, and train.py says so.
 """
 
 from __future__ import annotations

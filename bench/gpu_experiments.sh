@@ -24,13 +24,14 @@ python3 experiments/run.py "$@" 2>&1 | quiet
 python3 experiments/run.py --pack /tmp/runs.tgz
 split -b 15000000 /tmp/runs.tgz "$out/runs.tgz.part-"
 tar -czf "$out/results.tgz" experiments/results
-tar -czf /tmp/jaxcache.tgz -C /tmp jaxcache 2>/dev/null
+rm -f /tmp/jaxcache.tgz
+[ -d /tmp/jaxcache ] && tar -czf /tmp/jaxcache.tgz -C /tmp jaxcache
 used=$(du -cb "$out" | tail -1 | cut -f1)
 cache=$(stat -c %s /tmp/jaxcache.tgz 2>/dev/null || echo 0)
 files=$(($(ls "$out" | wc -l) + (cache + 14999999) / 15000000))
-if [ $((used + cache)) -lt 60000000 ] && [ "$files" -le 8 ]; then
+if [ "$cache" -gt 0 ] && [ $((used + cache)) -lt 60000000 ] && [ "$files" -le 8 ]; then
     split -b 15000000 /tmp/jaxcache.tgz "$out/jaxcache.tgz.part-"
-else
+elif [ "$cache" -gt 0 ]; then
     echo "compilation cache ($((cache / 1000000)) MB) left behind: it would not fit what comes back"
 fi
 tail -n 3 experiments/runs/full/*/*/seed_*/progress.csv 2>/dev/null || true

@@ -13,14 +13,14 @@ progress CSVs per seed, eval.json files and meta.json (command, card, date, wall
 whether the run reached its planned steps). A job that already finished is skipped; one that ran
 out of the budget keeps what it logged and is marked partial, so every session adds results. A
 partial job whose run folder is still there (a later call on the same machine) resumes from its
-last checkpoint (every CHECKPOINT_EVERY updates of the default batch); its wall time adds up over the calls. The run
-folder holds the job's own record (JOB_RECORD, its log), of which results/ gets copies, so a
-working tree that brings older copies of results/ (a device call re-sends the checkout) changes
-nothing. To go on on another machine, `--pack runs.tgz` writes the run folders without their
-checkpoints (logs, records and the newest portable export of each seed, TD3's made lean); unpacked
-into experiments/runs/ there, a partial job continues from its export with fresh environments
-(PPO exactly; TD3 from its parameters, with fresh targets and optimiser and an empty replay
-buffer), which its record lists call by call.
+last checkpoint (every CHECKPOINT_EVERY updates of the default batch, and when stopped); its wall
+time adds up over the calls. The run folder holds the job's own record (JOB_RECORD, its log), of
+which results/ gets copies, so a working tree that brings older copies of results/ (a device call
+re-sends the checkout) changes nothing. To go on on another machine, `--pack runs.tgz` writes the
+run folders without their checkpoints (logs, records and the newest portable export of each seed,
+TD3's made lean); unpacked into experiments/runs/ there, a partial job continues from its export
+with fresh environments (PPO exactly; TD3 from its parameters, with fresh targets and optimiser
+and an empty replay buffer), which its record lists call by call.
 
 `--scale smoke` shrinks every job to a few updates on a handful of environments and writes to
 experiments/results-smoke/ (a check of the pipeline, never a result).
@@ -215,8 +215,10 @@ def _train(cmd: list[str], log, budget: float, env: dict | None = None, grace: f
 
 PORTABLE = "portable export (fresh environments)"
 PORTABLE_TD3 = "portable export (fresh environments, empty replay buffer)"
-PORTABLE_LEAN = "lean portable export (parameters only: fresh optimiser, targets = parameters; "
-PORTABLE_LEAN += "fresh environments, empty replay buffer)"
+PORTABLE_LEAN = (
+    "lean portable export (parameters only: fresh optimiser, targets = parameters; "
+    "fresh environments, empty replay buffer)"
+)
 
 
 def _resume_kind(run_dir: pathlib.Path) -> str:
@@ -350,8 +352,8 @@ def _is_td3(seed_dir: pathlib.Path) -> bool:
 
 def pack(out: pathlib.Path, scale: str, runs: pathlib.Path = ROOT / "experiments/runs", only=None) -> None:
     """experiments/runs/SCALE (the jobs named in `only`, or all) as a .tgz without the checkpoint
-    folders and with the newest portable export of each seed only, TD3's made lean: a TD3 export
-    of the Amorpheus transformer takes 19 MB a seed, and a device call carries 64 MiB in all."""
+    folders and with the newest portable export of each seed only, TD3's made lean (an Amorpheus
+    export takes 19 MB a seed, a lean one 4.8 MB)."""
     if not (runs / scale).is_dir():
         print(f"{runs / scale}: no run folders to pack", flush=True)
         return
