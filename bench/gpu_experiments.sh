@@ -6,11 +6,10 @@
 # (the compilation cache, carried within a session where the working tree leaves room: a call
 # carries 64 MiB in all, the wheels 23 MB of it). Writes OUT/runs.tgz.part-* (15 MB each: a file
 # that comes back holds at most 16 MiB), OUT/results.tgz (experiments/results) and, where the
-# whole still fits what comes back (8 files, 64 MiB), the cache in 15 MB parts. Then, here:
-#   cat runs.tgz.part-* > runs.tgz; tar -xzf runs.tgz -C experiments/runs; tar -xzf results.tgz
-#   cp runs.tgz experiments/resume.tgz
-# and commit both, so that a later session (whose checkout holds no ignored files) continues the
-# jobs. Calls chained on one warm machine (the device keeps ignored files between calls) continue
+# whole still fits what comes back (8 files, 64 MiB), the cache in 15 MB parts. Then, here,
+# `bash bench/gpu_collect.sh FOLDER` unpacks them and keeps the pack as experiments/resume.tgz;
+# commit it with experiments/results/ and docs/, so that a later session (whose checkout holds no
+# ignored files) continues the jobs. Calls chained on one warm machine (the device keeps ignored files between calls) continue
 # a job from its whole checkpoint, a TD3 job's replay buffer included; a fresh machine continues
 # from the portable exports.
 . "$(dirname "$0")/gpu_common.sh"
