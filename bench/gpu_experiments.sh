@@ -4,9 +4,10 @@
 # Reads, where present, experiments/resume.tgz (committed: the partial jobs' run folders without
 # checkpoints, i.e. logs, job records and portable exports, TD3's lean) and
 # .carry/jaxcache.tgz.part-* (the compilation cache, carried within a session where the working
-# tree leaves room: a call carries 64 MiB in all, the wheels 23 MB of it). Writes OUT/runs.tgz.part-* (15 MB each: a file
-# that comes back holds at most 16 MiB), OUT/results.tgz (experiments/results) and, where the
-# whole still fits what comes back (8 files, 64 MiB), the cache in 15 MB parts. Then, here,
+# tree leaves room: a call carries 64 MiB in all, the wheels 23 MB of it). Writes
+# OUT/runs.tgz.part-* (15 MB each: a file that comes back holds at most 16 MiB), OUT/results.tgz
+# (experiments/results) and, where the whole still fits what comes back (8 files, 64 MiB), the
+# cache in 15 MB parts. Then, here,
 # `bash bench/gpu_collect.sh FOLDER` unpacks them and keeps the pack as experiments/resume.tgz;
 # commit it with experiments/results/ and docs/, so that a later session (whose checkout holds no
 # ignored files) continues the jobs. Calls chained on one warm machine (the device keeps ignored
