@@ -1,0 +1,31 @@
+"""bench/scaling.py's arithmetic by hand (the script itself runs train.py on a GPU host)."""
+
+import pathlib
+import sys
+
+import pytest
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent.parent / "bench"))
+
+import scaling  # noqa: E402
+
+
+def test_steady_rate_leaves_out_the_first_updates(tmp_path):
+    csv = tmp_path / "progress.csv"
+    csv.write_text("update,env_steps,steps_per_s\n1,100,0\n2,200,10\n3,300,50\n4,400,25\n")
+    assert scaling.steady(csv, 2) == pytest.approx((200 / 6, 6.0))  # updates 3 and 4: 2 s + 4 s
+    assert scaling.steady(csv, 1) == pytest.approx((300 / 16, 16.0))  # and update 2's 10 s
+    with pytest.raises(ValueError, match="no update after the first 4"):
+        scaling.steady(csv, 4)
+
+
+def test_efficiency_and_time_to_steps():
+    rows = [
+        {"devices": 1, "seeds": 1, "env_steps_per_s": 100.0, "startup_s": 10.0},
+        {"devices": 2, "seeds": 1, "env_steps_per_s": 180.0, "startup_s": 12.0},
+        {"devices": 4, "seeds": 2, "env_steps_per_s": 320.0, "startup_s": 20.0},
+    ]
+    out = scaling.summarise(rows, 1e4)
+    assert [r["efficiency"] for r in out] == pytest.approx([1.0, 0.9, 0.8])
+    assert [r["time_to_steps_s"] for r in out] == pytest.approx([110.0, 12 + 1e4 / 180, 20 + 1e4 / 160])
+    assert "| 2 | 180 | 0.90 | 12 s |" in scaling.table(out, 1e4)
