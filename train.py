@@ -163,7 +163,8 @@ def run(config: config_lib.Config, run_dir: pathlib.Path, resume: bool, max_upda
     )
     state = _train(runner, update, state, loggers, managers, dirs, config.checkpoint_every, max_updates)
     curves = [str(logger.plot()) for logger in loggers]
-    print(f"learning curve: {', '.join(curves)}; checkpoint: {managers[0].directory / str(managers[0].latest_step())}")
+    newest = pathlib.Path(dirs[0]) / "checkpoints" / str(managers[0].latest_step())  # as the run folder was given
+    print(f"learning curve: {', '.join(curves)}; checkpoint: {newest}")
     return state
 
 
