@@ -10,9 +10,10 @@
 set -euo pipefail
 src=$1
 cd "$(dirname "$0")/.."
-ls "$src"/runs.tgz.part-* > /dev/null
+ls "$src"/runs.tgz.part-* "$src/results.tgz" > /dev/null
 cat "$src"/runs.tgz.part-* > /tmp/runs.tgz
 tar -tzf /tmp/runs.tgz > /dev/null
+tar -tzf "$src/results.tgz" > /dev/null
 mkdir -p experiments/runs
 tar -xzf /tmp/runs.tgz -C experiments/runs
 tar -xzf "$src/results.tgz"
