@@ -144,9 +144,10 @@ LEAN_DROPPED = ("opt_state", "target")  # what a lean export leaves out
 
 def lean_export(data: bytes) -> bytes:
     """The bytes of a portable export without its optimiser state and target networks (see the
-    module docstring); for TD3 only, whose optimiser holds no learning-rate schedule."""
+    module docstring; a lean export stays as it is); for TD3 only, whose optimiser holds no
+    learning-rate schedule."""
     saved = serialization.msgpack_restore(data)
-    if "target" not in saved:
+    if "opt_state" in saved and "target" not in saved:
         raise ValueError("only a TD3 export (one with target networks) can be made lean")
     return serialization.msgpack_serialize({k: v for k, v in saved.items() if k not in LEAN_DROPPED})
 
@@ -174,11 +175,11 @@ def restore_portable(run_dir: pathlib.Path, fresh):
     path = portable_dir(run_dir) / f"{step}.msgpack"
     saved = _read_export(path)
     target = _portable_fields(fresh)
-    lean = isinstance(saved, dict) and "opt_state" not in saved and "target" in target
+    lean = isinstance(saved, dict) and "opt_state" not in saved and "opt_state" in target
+    if lean and "target" not in target:
+        raise ValueError(f"{path} is a lean export (no optimiser state); only TD3 resumes from one")
     if lean:
         target = {k: v for k, v in target.items() if k not in LEAN_DROPPED}
-    elif isinstance(saved, dict) and "opt_state" not in saved and "opt_state" in target:
-        raise ValueError(f"{path} is a lean export (no optimiser state); only TD3 resumes from one")
     try:
         loaded = serialization.from_state_dict(target, saved)
     except Exception as err:  # noqa: BLE001 (flax raises assorted errors on a mismatched tree)

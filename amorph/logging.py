@@ -108,6 +108,21 @@ class RunLogger:
         return out
 
 
+def update_seconds(csv_path: pathlib.Path) -> list[tuple[int, int, float]]:
+    """(update, env steps, seconds) of each timed update in a progress.csv: the env steps since
+    the row before over the row's rate. A row of rate 0 (the first update of a process, untimed)
+    is left out."""
+    with pathlib.Path(csv_path).open(newline="") as f:
+        rows = list(csv.DictReader(f))
+    timed, prev = [], 0
+    for row in rows:
+        steps, rate = int(float(row["env_steps"])), float(row["steps_per_s"])
+        if rate > 0:
+            timed.append((int(float(row["update"])), steps - prev, (steps - prev) / rate))
+        prev = steps
+    return timed
+
+
 def _episode_stat(x: float, width: int) -> str:
     """A mean over the episodes that ended during the update: "-" where none did."""
     return f"{'-' if np.isnan(x) else f'{x:.1f}':>{width}}"

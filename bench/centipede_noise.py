@@ -24,7 +24,8 @@ def episodes(n: int, std: float, count: int, seed: int = 0) -> dict:
     m = _model(n)
     d = mujoco.MjData(m)
     rng = np.random.default_rng(seed)
-    torsos, last = torso_ids(m), torso_ids(m)[-1]
+    torsos = torso_ids(m)
+    last = torsos[-1]
     lengths, returns, costs = [], [], []
     for _ in range(count):
         reset(m, d, rng)

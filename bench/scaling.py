@@ -24,24 +24,19 @@ import sys
 import tempfile
 import time
 
+from amorph.logging import update_seconds
+
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-
-
-def _rows(csv: pathlib.Path) -> list[tuple[int, float]]:
-    """(env steps, that update's rate) per update of one seed's progress.csv."""
-    lines = csv.read_text().strip().splitlines()[1:]
-    return [(int(f[1]), float(f[2])) for f in (line.split(",") for line in lines)]
 
 
 def steady(csv: pathlib.Path, skip: int) -> tuple[float, float]:
     """(env steps per second of one seed over its updates after the first `skip`, seconds they
     took), from each update's steps and rate."""
-    rows = _rows(csv)[max(skip, 1) - 1 :]
-    steps = [b[0] - a[0] for a, b in zip(rows, rows[1:], strict=False)]
-    seconds = [n / b[1] for n, b in zip(steps, rows[1:], strict=False) if b[1] > 0]
-    if not seconds:
+    timed = [(steps, seconds) for update, steps, seconds in update_seconds(csv) if update > skip]
+    if not timed:
         raise ValueError(f"{csv}: no update after the first {skip}; raise --updates")
-    return sum(steps) / sum(seconds), sum(seconds)
+    steps, seconds = (sum(x) for x in zip(*timed, strict=True))
+    return steps / seconds, seconds
 
 
 def measure(devices: int, updates: int, skip: int, flags: list[str], root: pathlib.Path) -> dict:
@@ -59,7 +54,7 @@ def measure(devices: int, updates: int, skip: int, flags: list[str], root: pathl
         "devices": devices,
         "seeds": len(csvs),
         "updates": updates,
-        "steps_per_update_per_seed": _rows(csvs[0])[0][0],
+        "steps_per_update_per_seed": update_seconds(csvs[0])[0][1],
         "env_steps_per_s": sum(rates),  # all devices and seeds
         "startup_s": wall - max(seconds),
         "wall_s": wall,

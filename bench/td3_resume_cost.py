@@ -31,6 +31,7 @@ from amorph import checkpoint  # noqa: E402
 from amorph.algos.td3 import TD3Config  # noqa: E402
 from amorph.config import Config  # noqa: E402
 from amorph.models import PolicyConfig  # noqa: E402
+from plot import read_curve  # noqa: E402
 
 STEPS_PER_UPDATE = 256  # 16 environments x 16 steps
 
@@ -51,11 +52,7 @@ def config(updates: int, seeds: int) -> Config:
 
 def rewards(run_dir: pathlib.Path, seeds: int) -> np.ndarray:
     """[seeds, updates] reward per control step."""
-    rows = [
-        np.genfromtxt(run_dir / f"seed_{s}" / "progress.csv", delimiter=",", names=True, deletechars="")
-        for s in range(seeds)
-    ]
-    return np.stack([r["step_reward"] for r in rows])
+    return np.stack([read_curve(run_dir / f"seed_{s}", "step_reward")[1] for s in range(seeds)])
 
 
 def main() -> None:

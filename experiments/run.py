@@ -181,16 +181,10 @@ def stop_grace(run_dir: pathlib.Path) -> float:
     whose updates take longer (a TD3 walker++ update takes 60-140 s on an H200, and train.py
     finishes the update it is in before it checkpoints), 1.1 times its slowest update so far
     plus CHECKPOINT_S, so that the kill at the end never takes a call's updates with it."""
-    slowest = 0.0
-    for csv in sorted(run_dir.glob("seed_*/progress.csv")) or [run_dir / "progress.csv"]:
-        lines = csv.read_text().strip().splitlines()[1:] if csv.exists() else []
-        prev = 0
-        for line in lines:
-            fields = line.split(",")
-            steps, rate = int(fields[1]), float(fields[2])
-            if rate > 0:  # an update's env steps over its rate (0 for a call's first update)
-                slowest = max(slowest, (steps - prev) / rate)
-            prev = steps
+    from amorph.logging import update_seconds  # noqa: PLC0415
+
+    csvs = [c for c in sorted(run_dir.glob("seed_*/progress.csv")) or [run_dir / "progress.csv"] if c.exists()]
+    slowest = max((seconds for c in csvs for _, _, seconds in update_seconds(c)), default=0.0)
     return max(STOP_GRACE_S, 1.1 * slowest + CHECKPOINT_S)
 
 
@@ -370,8 +364,8 @@ def pack(out: pathlib.Path, scale: str, runs: pathlib.Path = ROOT / "experiments
             if path.name != f"{checkpoint.latest_portable(path.parent.parent)}.msgpack":
                 continue
             data = path.read_bytes()
-            if _is_td3(path.parent.parent) and not checkpoint.portable_is_lean(path.parent.parent):
-                data = checkpoint.lean_export(data)
+            if _is_td3(path.parent.parent):
+                data = checkpoint.lean_export(data)  # an export already lean stays as it is
             info = tar.gettarinfo(path, arcname=str(rel))
             info.size = len(data)
             tar.addfile(info, io.BytesIO(data))

@@ -133,6 +133,7 @@ def test_td3_stop_and_resume_is_bit_identical(tmp_path, capsys):
     full = serialization.msgpack_restore(data)
     export.write_bytes(checkpoint.lean_export(data))
     assert checkpoint.portable_is_lean(tmp_path / "lean") and len(export.read_bytes()) < len(data) / 2
+    assert checkpoint.lean_export(export.read_bytes()) == export.read_bytes()  # lean stays lean
     warm = train.run(checkpoint.read_config(tmp_path / "lean"), tmp_path / "lean", resume=True, max_updates=0)
     out = capsys.readouterr().out
     assert "resumed from the lean portable export of update 2" in out and "a fresh optimiser" in out
