@@ -98,10 +98,10 @@ def check_memory(runner: Lifted, config: config_lib.Config) -> None:
 
 def _compile_update_meanwhile(runner, like) -> concurrent.futures.Future:
     """Compile the update from the state's shapes in a thread while the initial state is built
-    (or restored): the compiled program lands in the persistent compilation cache, where the first
-    update finds it. Where the shapes differ from the real state's, the first update compiles as
-    it would have; nothing else changes. `like`: the state's shapes where known (None: traced
-    in the thread)."""
+    (or restored). The training loop calls that program itself (`_Update`), so the update is
+    traced once, not again on its first call (23 s of tracing for Snowflake on centipede_20, 3
+    seeds); it also lands in the persistent compilation cache. `like`: the state's shapes where
+    known (None: traced in the thread)."""
     pool = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="compile-update")
 
     def compile_update():  # for the state as `place` puts it
@@ -112,11 +112,32 @@ def _compile_update_meanwhile(runner, like) -> concurrent.futures.Future:
     return future
 
 
-def _wait(future: concurrent.futures.Future) -> None:
+def _wait(future: concurrent.futures.Future):
+    """The update compiled ahead of time, or None where that failed."""
     try:
-        future.result()
+        return future.result()
     except Exception as err:  # noqa: BLE001 (only a head start: the first update compiles anyway)
         print(f"(compiling the update ahead of time failed, it compiles on first use: {err})", flush=True)
+        return None
+
+
+class _Update:
+    """The update compiled ahead of time while it takes the state, else the jitted update (which
+    traces and compiles its own program, or finds it in the persistent cache). A compiled program
+    checks its arguments' shapes, dtypes and placement before it runs, so a state it refuses is
+    neither run nor donated."""
+
+    def __init__(self, compiled, jitted):
+        self.compiled, self.jitted = compiled, jitted
+
+    def __call__(self, state):
+        if self.compiled is not None:
+            try:
+                return self.compiled(state)
+            except (TypeError, ValueError) as err:
+                print(f"(the update compiled ahead does not take this state; it compiles anew: {err})", flush=True)
+                self.compiled = None
+        return self.jitted(state)
 
 
 def run(config: config_lib.Config, run_dir: pathlib.Path, resume: bool, max_updates: int | None = None):
@@ -149,8 +170,7 @@ def run(config: config_lib.Config, run_dir: pathlib.Path, resume: bool, max_upda
         RunLogger(d, learner.env.names, resume, learner.LOSSES, learner.SHOWN, echo=not multi, from_update=start)
         for d in dirs
     ]
-    _wait(warming)
-    update = runner.update()
+    update = _Update(_wait(warming), runner.update())
     compiled = time.perf_counter()
     print(
         f"{learner.env.batch_size} environments over {learner.env.names} on each of {config.devices} device(s), "
@@ -269,6 +289,12 @@ def main(argv=None) -> None:
     args = config_lib.parser(__doc__.splitlines()[0]).parse_args(argv)
     try:
         if args.resume:
+            changed = config_lib.given(args) + (["--run-dir"] if args.run_dir else [])
+            if changed:
+                raise ValueError(
+                    f"--resume continues {args.resume} with the config it started with ({args.resume}/config.json), "
+                    f"which {', '.join(changed)} would change; leave them out (--max-updates may stay)"
+                )
             run_dir = pathlib.Path(args.resume)
             config = checkpoint.read_config(run_dir)
         else:

@@ -207,13 +207,23 @@ def parser(description: str) -> argparse.ArgumentParser:
     return p
 
 
+def _text(args: argparse.Namespace, flag: str) -> str | None:
+    """What the command line gave for `flag` (argparse keeps the dots of nested flags)."""
+    text = getattr(args, flag.replace(".", "_"), None)
+    return vars(args).get(flag) if text is None else text
+
+
+def given(args: argparse.Namespace) -> list[str]:
+    """The config flags set on the command line (as `--flag`), --preset included."""
+    named = [f"--{flag}" for flag, _, _ in flags(Config) if _text(args, flag) is not None]
+    return (["--preset"] if args.preset != "default" else []) + named
+
+
 def from_args(args: argparse.Namespace) -> Config:
     """The preset with every flag given on the command line applied; errors name the field."""
     config = PRESETS[args.preset]
     for flag, kind, _ in flags(Config):
-        text = getattr(args, flag.replace(".", "_"), None)
-        if text is None:
-            text = vars(args).get(flag)
+        text = _text(args, flag)
         if text is None:
             continue
         try:

@@ -132,7 +132,9 @@ class Lifted:
         sharded = jax.shard_map(
             local, mesh=self.mesh, in_specs=P(DEVICE_AXIS), out_specs=(P(DEVICE_AXIS), P()), check_vma=False
         )
-        return jax.jit(sharded, donate_argnums=0)
+        # Stated, not inferred: XLA replicates an output of size zero (MJX's empty per-constraint
+        # fields), and a state placed otherwise than `place` puts it would compile the update again.
+        return jax.jit(sharded, donate_argnums=0, out_shardings=(self.sharding(), NamedSharding(self.mesh, P())))
 
     # ------------------------------------------------------------------ per-seed views
     def seed_slice(self, tree, i: int, device_axis: bool = True):

@@ -142,6 +142,14 @@ def test_config_errors_name_the_field():
     assert from_args(parser("t").parse_args(["--reset_pool", "none", "--policy.squash", "false"])).reset_pool is None
 
 
+def test_resume_refuses_config_flags_by_name(tmp_path, capsys):
+    """--resume runs on the saved config; a flag that would change it is an error, not ignored."""
+    with pytest.raises(SystemExit, match=r"--total_steps, --ppo.lr would change"):
+        train.main(["--resume", str(tmp_path), "--total_steps", "512", "--ppo.lr", "1e-3"])
+    with pytest.raises(SystemExit, match=r"--preset would change"):
+        train.main(["--resume", str(tmp_path), "--preset", "mlp-centipede20"])
+
+
 def test_help_documents_every_field():
     """--help gives each field its note, type and default (the note is the field's source comment)."""
     text = parser("t").format_help()
