@@ -62,6 +62,21 @@ class Job:
         se = float(np.std(per_seed, ddof=1) / np.sqrt(len(per_seed))) if len(per_seed) > 1 else float("nan")
         return float(np.mean(per_seed)), se, len(per_seed)
 
+    def eval_partial(self, name: str) -> bool:
+        """Whether eval NAME saw policies short of the planned steps (`run.py --eval` on a partial job)."""
+        steps = self.meta.get("evals", {}).get(name, {}).get("env_steps")
+        return self.partial if steps is None else steps < self.meta["planned_steps"]
+
+    def eval_note(self, name: str) -> str | None:
+        """'JOB: policies at N of M env steps per seed (card, date)' for a partial eval, else None."""
+        ev = self.meta.get("evals", {}).get(name, {})
+        if not self.eval_partial(name) or "env_steps" not in ev:
+            return None
+        return (
+            f"{self.folder.name}: policies at {ev['env_steps']:,} of {self.meta['planned_steps']:,} env steps per "
+            f"seed, evaluated in {ev['wall_s']:.0f} s ({ev['device']}, {ev['date']})"
+        )
+
     def eval(self, name: str) -> dict | None:
         path = self.folder / f"eval-{name}" / "eval.json"
         if not path.exists():
@@ -207,9 +222,15 @@ def chapter5(jobs: dict[str, Job], figures: pathlib.Path, rel: str) -> list[str]
         for name in names:
             lines.append(
                 f"| {name} | "
-                + " | ".join(_fmt(e[name]["mean_return"], e[name]["standard_error"]) for e in evals.values())
+                + " | ".join(
+                    _fmt(e[name]["mean_return"], e[name]["standard_error"], jobs[f"{k}-c20"].eval_partial("transfer"))
+                    for k, e in evals.items()
+                )
                 + " |"
             )
+        notes = [jobs[f"{k}-c20"].eval_note("transfer") for k in evals]
+        if any(notes):
+            lines += ["", "*partial*: " + "; ".join(x for x in notes if x) + "."]
     else:
         lines.append("Not run yet (runs after the centipede_20 jobs finish).")
     return lines + [""]
@@ -252,12 +273,16 @@ def chapter6(walker: dict[str, Job], topology: dict[str, Job], figures: pathlib.
         "|---|" + "---|" * (len(columns) + 2),
     ]
     evals = {n: walker[n].eval("zero-shot") if n in walker else None for n in columns}
+    partial = {n: walker[n].eval_partial("zero-shot") if n in walker else False for n in columns}
     for robot, thesis in THESIS_ZERO_SHOT.items():
         cells = [
-            _fmt(e[robot]["mean_return"], e[robot]["standard_error"]) if e and robot in e else "—"
-            for e in evals.values()
+            _fmt(e[robot]["mean_return"], e[robot]["standard_error"], partial[n]) if e and robot in e else "—"
+            for n, e in evals.items()
         ]
         lines.append(f"| {robot} | " + " | ".join(cells) + f" | {thesis['amorpheus']} | {thesis['smp']} |")
+    notes = [walker[n].eval_note("zero-shot") for n in columns if n in walker and evals[n]]
+    if any(notes):
+        lines += ["", "*partial*: " + "; ".join(x for x in notes if x) + "."]
     lines += ["", "### Topology ablation (figure 6.1)", ""]
     if topology:
         lines += ["| job | final return |", "|---|---|"]

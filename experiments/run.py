@@ -4,6 +4,7 @@
     python experiments/run.py ch5-scaling --budget-s 540      # run what is not finished yet
     python experiments/run.py ch5-scaling --only snowflake-c20 --total-steps 2000000
     python experiments/run.py ch6-walker --parallel 2            # two jobs at once on one GPU
+    python experiments/run.py ch6-walker --eval               # zero-shot tables of the policies as they are
     python experiments/report.py                              # docs/results.md from the results
 
 A job is one train.py run (three seeds vmapped in one jit) and the eval.py tables that belong to
@@ -289,7 +290,7 @@ def run_job(exp: str, job: Job, args) -> dict:
         "planned_steps": steps,
         "env_steps": done,
         "status": "finished" if rc == 0 and done >= steps else "partial",
-        "evals": {},
+        "evals": before.get("evals", {}),  # a partial job's `--eval`s stay, with the steps they saw
     }
     if meta["status"] == "finished":
         meta["evals"] = _evaluate(job, seeds, results, args)
@@ -305,8 +306,10 @@ def run_job(exp: str, job: Job, args) -> dict:
 
 
 def _evaluate(job: Job, seeds: list[pathlib.Path], results: pathlib.Path, args) -> dict:
-    """The job's eval.py tables, each into results/eval-NAME/; their exit codes and wall times."""
+    """The job's eval.py tables, each into results/eval-NAME/; their exit codes, wall times, card and
+    the env steps per seed of the policies evaluated."""
     evals = {}
+    steps = min(_env_steps(c) for c in seeds)
     for ev in job.evals:
         out = results / f"eval-{ev.name}"
         episodes = ("--episodes", "2" if args.scale == "smoke" else "100")
@@ -321,8 +324,39 @@ def _evaluate(job: Job, seeds: list[pathlib.Path], results: pathlib.Path, args) 
             (out / "eval.log").write_text(proc.stdout + proc.stderr)
         except subprocess.TimeoutExpired:
             erc = "timeout"
-        evals[ev.name] = {"exit": erc, "wall_s": round(time.time() - t0, 1), "args": list(ev.args)}
+        evals[ev.name] = {
+            "exit": erc,
+            "wall_s": round(time.time() - t0, 1),
+            "args": list(ev.args),
+            "device": _device(),
+            "date": datetime.date.today().isoformat(),
+            "env_steps": steps,
+        }
     return evals
+
+
+def evaluate_now(exp: str, job: Job, args) -> dict | None:
+    """`--eval`: the job's eval.py tables on its run folder as it stands (a partial job's policies
+    at the steps they reached, which the record keeps beside each table). None where the job has
+    not run here."""
+    run_dir = ROOT / "experiments/runs" / args.scale / exp / job.name
+    record = run_dir / JOB_RECORD
+    seeds = sorted(run_dir.glob("seed_*/progress.csv"))
+    if not job.evals or not record.exists() or not seeds:
+        return None
+    results = results_dir(exp, job, args.scale)
+    meta = json.loads(record.read_text())
+    meta["evals"] = {**meta.get("evals", {}), **_evaluate(job, seeds, results, args)}
+    record.write_text(json.dumps(meta, indent=2) + "\n")
+    results.mkdir(parents=True, exist_ok=True)
+    shutil.copy(record, results / "meta.json")
+    for name, ev in meta["evals"].items():
+        print(
+            f"[{exp}/{job.name}] eval {name}: exit {ev['exit']}, {ev['wall_s']:.0f} s, "
+            f"policies at {ev['env_steps']:,} env steps per seed",
+            flush=True,
+        )
+    return meta
 
 
 def job_environment(parallel: int) -> dict:
@@ -390,6 +424,11 @@ def main(argv=None) -> int:
     p.add_argument("--total-steps", type=int, default=None, help="override the jobs' 1e7 steps (marked partial)")
     p.add_argument("--scale", choices=["full", "smoke"], default="full")
     p.add_argument("--rerun", action="store_true", help="run finished jobs again")
+    p.add_argument(
+        "--eval",
+        action="store_true",
+        help="instead of training, run the jobs' eval.py tables on their run folders as they stand (partial too)",
+    )
     p.add_argument("--pack", metavar="TGZ", help="write the run folders without checkpoints to TGZ and exit")
     p.add_argument(
         "--parallel", type=int, default=1, help="jobs run at once, sharing the GPU (for jobs too small to fill it)"
@@ -412,6 +451,11 @@ def main(argv=None) -> int:
         return 0
     args.deadline = time.time() + args.budget_s
     os.environ.setdefault("PYTHONUNBUFFERED", "1")
+    if args.eval:
+        chosen_jobs = [(e, j) for e in chosen for j in EXPERIMENTS[e] if args.only is None or j.name in args.only]
+        done = [m for e, j in chosen_jobs if (m := evaluate_now(e, j, args)) is not None]
+        print(f"{len(done)} job(s) evaluated", flush=True)
+        return 0
     todo = [
         (exp, job)
         for exp in chosen

@@ -242,3 +242,57 @@ def test_a_job_keeps_its_record_in_its_run_folder_across_calls(tmp_path, monkeyp
     assert second["train_wall_s"] == pytest.approx(sum(c["wall_s"] for c in second["calls"]))
     assert (results / "train.log").read_text() == "call 1\ncall 2\n"
     assert json.loads((results / "meta.json").read_text()) == second and second["device"] == "card"
+
+
+def test_eval_of_a_partial_job_is_kept_and_marked_with_its_steps(tmp_path, monkeypatch):
+    """`run.py --eval` runs a job's tables on its run folder as it stands; the record keeps the
+    steps the policies had, a later partial call keeps the tables, and the report marks them."""
+    monkeypatch.setattr(run, "ROOT", tmp_path)
+    monkeypatch.setattr(run, "_device", lambda: "card")
+    exp, job = "ch6-walker", run.EXPERIMENTS["ch6-walker"][0]
+    run_dir = tmp_path / "experiments/runs/full" / exp / job.name
+    for seed in range(run.SEEDS):
+        (run_dir / f"seed_{seed}").mkdir(parents=True)
+        (run_dir / f"seed_{seed}" / "progress.csv").write_text("update,env_steps,steps_per_s\n1,100,0\n2,200,50\n")
+    record = {"status": "partial", "planned_steps": 1000, "evals": {}, "calls": []}
+    (run_dir / run.JOB_RECORD).write_text(json.dumps(record))
+    seen = []
+
+    def fake_eval(cmd, **kwargs):
+        seen.append(cmd)
+        out = pathlib.Path(cmd[cmd.index("--out") + 1])
+        out.mkdir(parents=True, exist_ok=True)
+        rows = [{"morphology": "walker_3_main", "mean_return": 120.0, "standard_error": 7.0}]
+        (out / "eval.json").write_text(json.dumps({"results": rows}))
+        return argparse.Namespace(returncode=0, stdout="table\n", stderr="")
+
+    monkeypatch.setattr(run.subprocess, "run", fake_eval)
+    assert run.main([exp, "--only", job.name, "--eval"]) == 0
+    assert len(seen) == 1 and seen[0][seen[0].index("--episodes") + 1] == "100"
+    meta = json.loads((run_dir / run.JOB_RECORD).read_text())
+    assert meta["evals"]["zero-shot"]["env_steps"] == 200 and meta["evals"]["zero-shot"]["exit"] == 0
+    results = run.results_dir(exp, job, "full")
+    assert json.loads((results / "meta.json").read_text()) == meta
+
+    # the report: marked partial, with the steps the policies had
+    meta.update(command="python train.py ...", device="card", date="2026-12-17", train_wall_s=1.0, env_steps=200)
+    (results / "meta.json").write_text(json.dumps(meta))
+    for seed in range(run.SEEDS):
+        (results / f"seed_{seed}.csv").write_text("update,env_steps,mean_return\n1,100,10\n2,200,20\n")
+    text = report.report(tmp_path / "experiments/results", tmp_path / "docs" / "results.md")
+    assert "| walker_3_main | 120 (7) *partial* |" in text
+    assert "*partial*: amorpheus: policies at 200 of 1,000 env steps per seed, evaluated in" in text
+
+    # a later call that leaves the job partial keeps the table
+    def fake_train(cmd, log, budget, env=None, grace=None):
+        for seed in range(run.SEEDS):
+            csv = "update,env_steps,steps_per_s\n1,100,0\n2,200,50\n3,300,50\n"
+            (run_dir / f"seed_{seed}" / "progress.csv").write_text(csv)
+        return "stopped"
+
+    monkeypatch.setattr(run, "_train", fake_train)
+    monkeypatch.setattr(run, "resumable", lambda *a: True)
+    monkeypatch.setattr(run, "_resume_kind", lambda run_dir: "checkpoint")
+    args = argparse.Namespace(scale="full", total_steps=1000, deadline=time.time() + 60, parallel=1)
+    later = run.run_job(exp, job, args)
+    assert later["status"] == "partial" and later["evals"]["zero-shot"]["env_steps"] == 200
