@@ -290,7 +290,7 @@ def run_job(exp: str, job: Job, args) -> dict:
         "planned_steps": steps,
         "env_steps": done,
         "status": "finished" if rc == 0 and done >= steps else "partial",
-        "evals": before.get("evals", {}),  # a partial job's `--eval`s stay, with the steps they saw
+        "evals": _earlier_evals(results, before) if resumed else {},  # `--eval`s of the policies so far
     }
     if meta["status"] == "finished":
         meta["evals"] = _evaluate(job, seeds, results, args)
@@ -305,6 +305,18 @@ def run_job(exp: str, job: Job, args) -> dict:
     return meta
 
 
+def _earlier_evals(results: pathlib.Path, before: dict) -> dict:
+    """The `--eval` tables of a resumed job, each with the steps its policies had: from its record,
+    or from results/ where they were made after the run folder was packed (the later of the two)."""
+    meta = results / "meta.json"
+    copied = json.loads(meta.read_text()).get("evals", {}) if meta.exists() else {}
+    evals = {**copied, **before.get("evals", {})}
+    for name, ev in copied.items():  # the later of two tables of one name
+        if ev.get("env_steps", 0) > evals[name].get("env_steps", 0):
+            evals[name] = ev
+    return evals
+
+
 def _evaluate(job: Job, seeds: list[pathlib.Path], results: pathlib.Path, args) -> dict:
     """The job's eval.py tables, each into results/eval-NAME/; their exit codes, wall times, card and
     the env steps per seed of the policies evaluated."""
@@ -313,8 +325,9 @@ def _evaluate(job: Job, seeds: list[pathlib.Path], results: pathlib.Path, args) 
     for ev in job.evals:
         out = results / f"eval-{ev.name}"
         episodes = ("--episodes", "2" if args.scale == "smoke" else "100")
-        ecmd = [sys.executable, "eval.py", *map(str, [p.parent for p in seeds]), *ev.args, *episodes]
-        ecmd += ["--out", str(out)]
+        # paths relative to ROOT (eval.py runs there), so that its table and log name no machine's paths
+        ecmd = [sys.executable, "eval.py", *(str(p.parent.relative_to(ROOT)) for p in seeds), *ev.args, *episodes]
+        ecmd += ["--out", str(out.relative_to(ROOT))]
         t0 = time.time()
         left = max(1.0, args.deadline - t0)
         try:

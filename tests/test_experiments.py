@@ -260,7 +260,8 @@ def test_eval_of_a_partial_job_is_kept_and_marked_with_its_steps(tmp_path, monke
 
     def fake_eval(cmd, **kwargs):
         seen.append(cmd)
-        out = pathlib.Path(cmd[cmd.index("--out") + 1])
+        out = kwargs["cwd"] / cmd[cmd.index("--out") + 1]  # eval.py runs in the root, given relative paths
+        assert not pathlib.Path(cmd[2]).is_absolute()
         out.mkdir(parents=True, exist_ok=True)
         rows = [{"morphology": "walker_3_main", "mean_return": 120.0, "standard_error": 7.0}]
         (out / "eval.json").write_text(json.dumps({"results": rows}))
@@ -296,3 +297,6 @@ def test_eval_of_a_partial_job_is_kept_and_marked_with_its_steps(tmp_path, monke
     args = argparse.Namespace(scale="full", total_steps=1000, deadline=time.time() + 60, parallel=1)
     later = run.run_job(exp, job, args)
     assert later["status"] == "partial" and later["evals"]["zero-shot"]["env_steps"] == 200
+    # a run folder packed before the table was made (its record without it) keeps it too, from results/
+    (run_dir / run.JOB_RECORD).write_text(json.dumps({**later, "evals": {}}))
+    assert run.run_job(exp, job, args)["evals"]["zero-shot"]["env_steps"] == 200
