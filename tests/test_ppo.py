@@ -222,7 +222,9 @@ def test_run_folder_without_checkpoints_resumes_from_its_portable_export(tmp_pat
     first = train.run(TINY, run_dir, resume=False, max_updates=1)
     shutil.rmtree(run_dir / "checkpoints")
     restored = train.run(TINY, run_dir, resume=True, max_updates=0)
-    assert "resumed from the portable export of update 1" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "resumed from the portable export of update 1" in out
+    assert "compiles anew" not in out  # a fresh and an exported state run the program compiled ahead
     for name in ("params", "opt_state", "normalizer", "key", "update", "env_steps"):
         jax.tree.map(np.testing.assert_array_equal, getattr(first, name), getattr(restored, name))
     finished = train.run(TINY, run_dir, resume=True)

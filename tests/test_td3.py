@@ -118,7 +118,7 @@ def test_td3_stop_and_resume_is_bit_identical(tmp_path, capsys):
     for a, b in zip(jax.tree.leaves(straight), jax.tree.leaves(resumed), strict=True):
         np.testing.assert_array_equal(a, b)
     assert (tmp_path / "split" / "progress.csv").read_text().splitlines()[0].endswith("critic_loss,actor_loss,q")
-    capsys.readouterr()
+    assert "compiles anew" not in capsys.readouterr().out  # fresh and restored states run the program compiled ahead
     shutil.copytree(tmp_path / "carried", tmp_path / "lean")
     carried = train.run(checkpoint.read_config(tmp_path / "carried"), tmp_path / "carried", resume=True)
     out = capsys.readouterr().out
