@@ -2,8 +2,9 @@
 
 Runs train.py once per device count with the same per-device batch (the train.py flags after
 `--`), for --updates updates each, and reads each run's progress.csv: its steady rate (env steps
-per second over all devices and seeds, leaving out the first --skip updates: over several
-devices the second update compiles again), its start-up (process start to the end of the last
+per second over all devices and seeds, leaving out the first --skip updates: the first is
+untimed, and until the multi-device update stated its output shardings the second compiled
+again there; 2 by default, as the earlier measurements), its start-up (process start to the end of the last
 update left out), the time to --steps env steps per seed that these give, and
 the scaling efficiency throughput(n) / (n x throughput(1)). Prints a Markdown table and writes
 JSON lines to --out.

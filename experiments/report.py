@@ -92,6 +92,12 @@ def load(results: pathlib.Path) -> dict[str, dict[str, Job]]:
     return out
 
 
+def _partial_evals(notes: list[str | None]) -> list[str]:
+    """The line under a table that says at what steps its partial columns were evaluated."""
+    notes = [x for x in notes if x]
+    return ["", "*partial*: " + "; ".join(notes) + "."] if notes else []
+
+
 def _fmt(mean: float, se: float, partial: bool = False) -> str:
     if not np.isfinite(mean):
         return "—"
@@ -228,9 +234,7 @@ def chapter5(jobs: dict[str, Job], figures: pathlib.Path, rel: str) -> list[str]
                 )
                 + " |"
             )
-        notes = [jobs[f"{k}-c20"].eval_note("transfer") for k in evals]
-        if any(notes):
-            lines += ["", "*partial*: " + "; ".join(x for x in notes if x) + "."]
+        lines += _partial_evals([jobs[f"{k}-c20"].eval_note("transfer") for k in evals])
     else:
         lines.append("Not run yet (runs after the centipede_20 jobs finish).")
     return lines + [""]
@@ -280,9 +284,7 @@ def chapter6(walker: dict[str, Job], topology: dict[str, Job], figures: pathlib.
             for n, e in evals.items()
         ]
         lines.append(f"| {robot} | " + " | ".join(cells) + f" | {thesis['amorpheus']} | {thesis['smp']} |")
-    notes = [walker[n].eval_note("zero-shot") for n in columns if n in walker and evals[n]]
-    if any(notes):
-        lines += ["", "*partial*: " + "; ".join(x for x in notes if x) + "."]
+    lines += _partial_evals([walker[n].eval_note("zero-shot") for n in columns if n in walker and evals[n]])
     lines += ["", "### Topology ablation (figure 6.1)", ""]
     if topology:
         lines += ["| job | final return |", "|---|---|"]

@@ -245,7 +245,7 @@ def _env_steps(csv: pathlib.Path) -> int:
 
 def run_job(exp: str, job: Job, args) -> dict:
     results = results_dir(exp, job, args.scale)
-    run_dir = ROOT / "experiments/runs" / args.scale / exp / job.name
+    run_dir = run_folder(exp, job, args.scale)
     steps = args.total_steps or (job.total_steps if args.scale == "full" else _SMOKE[job.algo][1])
     planned = command(job, run_dir.relative_to(ROOT), steps, args.scale)  # train.py runs in ROOT
     # A job stopped by the budget continues from its checkpoint on the same machine (a later
@@ -352,18 +352,19 @@ def evaluate_now(exp: str, job: Job, args) -> dict | None:
     """`--eval`: the job's eval.py tables on its run folder as it stands (a partial job's policies
     at the steps they reached, which the record keeps beside each table). None where the job has
     not run here."""
-    run_dir = ROOT / "experiments/runs" / args.scale / exp / job.name
+    run_dir = run_folder(exp, job, args.scale)
     record = run_dir / JOB_RECORD
     seeds = sorted(run_dir.glob("seed_*/progress.csv"))
     if not job.evals or not record.exists() or not seeds:
         return None
     results = results_dir(exp, job, args.scale)
     meta = json.loads(record.read_text())
-    meta["evals"] = {**meta.get("evals", {}), **_evaluate(job, seeds, results, args)}
+    ran = _evaluate(job, seeds, results, args)
+    meta["evals"] = {**meta.get("evals", {}), **ran}
     record.write_text(json.dumps(meta, indent=2) + "\n")
     results.mkdir(parents=True, exist_ok=True)
     shutil.copy(record, results / "meta.json")
-    for name, ev in meta["evals"].items():
+    for name, ev in ran.items():
         print(
             f"[{exp}/{job.name}] eval {name}: exit {ev['exit']}, {ev['wall_s']:.0f} s, "
             f"policies at {ev['env_steps']:,} env steps per seed",
@@ -417,6 +418,11 @@ def pack(out: pathlib.Path, scale: str, runs: pathlib.Path = ROOT / "experiments
             info.size = len(data)
             tar.addfile(info, io.BytesIO(data))
     print(f"{out}: {out.stat().st_size / 1e6:.1f} MB; unpack with tar -xzf {out.name} -C experiments/runs", flush=True)
+
+
+def run_folder(exp: str, job: Job, scale: str) -> pathlib.Path:
+    """Where train.py writes the job (checkpoints included; git ignores it)."""
+    return ROOT / "experiments/runs" / scale / exp / job.name
 
 
 def results_dir(exp: str, job: Job, scale: str) -> pathlib.Path:
