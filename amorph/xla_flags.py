@@ -4,6 +4,11 @@ On a CPU, MJX on deep kinematic trees compiles and runs tens of times slower unl
 fusion emitters are off. The flag is set only where no CUDA plugin for JAX is installed: XLA
 builds for the GPU may not know it, and an unknown flag in XLA_FLAGS is fatal.
 
+Where XLA_FLAGS forces several host devices (a CPU standing in for several accelerators), the
+devices share the cores, so one can reach a collective (the gradient mean) long after the other:
+MJX rollouts on a loaded 2-core machine took more than XLA's 40 s, and XLA then aborts the
+process. The wait is raised to 30 minutes there (`cpu_devices_flags`).
+
 `use_compilation_cache()` points JAX's persistent compilation cache at one shared place.
 """
 
@@ -11,14 +16,25 @@ import importlib.util
 import os
 
 _CPU_FLAG = "--xla_cpu_use_fusion_emitters=false"
+_FORCED_DEVICES = "--xla_force_host_platform_device_count"
+_COLLECTIVE_WAIT = (
+    "--xla_cpu_collective_call_warn_stuck_timeout_seconds=300 --xla_cpu_collective_call_terminate_timeout_seconds=1800"
+)
 
 
 def _has_cuda_plugin() -> bool:
     return any(importlib.util.find_spec(name) for name in ("jax_cuda12_plugin", "jax_cuda13_plugin"))
 
 
-if "XLA_FLAGS" not in os.environ and not _has_cuda_plugin():
-    os.environ["XLA_FLAGS"] = _CPU_FLAG
+def cpu_devices_flags(flags: str) -> str:
+    """`flags` with the longer collective wait added where they force several host devices."""
+    if _FORCED_DEVICES in flags and "collective_call_terminate_timeout" not in flags:
+        return f"{flags} {_COLLECTIVE_WAIT}"
+    return flags
+
+
+if not _has_cuda_plugin():
+    os.environ["XLA_FLAGS"] = cpu_devices_flags(os.environ.get("XLA_FLAGS", _CPU_FLAG))
 
 
 def use_compilation_cache() -> None:

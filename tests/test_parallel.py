@@ -15,6 +15,7 @@ import jax.numpy as jnp
 import numpy as np
 
 import envs
+from amorph import xla_flags
 from amorph.algos.ppo import PPO, PPOConfig
 from amorph.models import GraphSpec, PolicyConfig, make_policy
 from amorph.normalizer import Normalizer
@@ -56,6 +57,14 @@ def test_own_buffers_copies_only_a_buffer_held_twice():
     assert out["a"] is x and out["c"] is y  # held once: not copied
     assert _buffers(out["b"]) != _buffers(x)
     np.testing.assert_array_equal(out["b"], x)
+
+
+def test_forced_devices_wait_longer_at_a_collective():
+    plain = "--xla_cpu_use_fusion_emitters=false"
+    assert xla_flags.cpu_devices_flags(plain) == plain
+    forced = xla_flags.cpu_devices_flags(f"{plain} --xla_force_host_platform_device_count=2")
+    assert "--xla_cpu_collective_call_terminate_timeout_seconds=1800" in forced
+    assert xla_flags.cpu_devices_flags(forced) == forced  # given once, not again
 
 
 def _child(out: pathlib.Path) -> None:
@@ -103,7 +112,10 @@ def _child(out: pathlib.Path) -> None:
 
 def test_data_parallel_on_two_devices(tmp_path):
     env = dict(os.environ)
-    env["XLA_FLAGS"] = "--xla_cpu_use_fusion_emitters=false --xla_force_host_platform_device_count=2"
+    # (with XLA's wait at a collective raised: the suite runs two tests at once on two cores)
+    env["XLA_FLAGS"] = xla_flags.cpu_devices_flags(
+        "--xla_cpu_use_fusion_emitters=false --xla_force_host_platform_device_count=2"
+    )
     env["JAX_PLATFORMS"] = "cpu"
     env["PYTHONPATH"] = os.pathsep.join([str(ROOT), str(ROOT / "tests"), env.get("PYTHONPATH", "")])
     proc = subprocess.run(
