@@ -15,7 +15,9 @@ def first_episodes(env, policy, params, policy_input, key, steps: int, determini
 
     `record(state, extras, alive, ret)`, if given, is called before every step with the state the
     policy acts on, the policy's extras, alive [B] (1 until the first episode ends) and the
-    return so far [B]; what it returns is stacked over the steps. Runs in one jit.
+    return so far [B]; what it returns is stacked over all `steps`. Without it the rollout stops
+    as soon as every first episode is over (a policy that falls in 20 steps costs 20 steps, not
+    the episode length); the returns are the same either way. Runs in one jit.
     """
 
     def step(carry, key):
@@ -28,7 +30,20 @@ def first_episodes(env, policy, params, policy_input, key, steps: int, determini
     def rollout(key):
         key, k_reset = jax.random.split(key)
         init = (env.reset(k_reset), jnp.zeros(env.batch_size), jnp.ones(env.batch_size))
-        (_, ret, _), out = jax.lax.scan(step, init, jax.random.split(key, steps))
-        return ret, out
+        keys = jax.random.split(key, steps)
+        if record is not None:
+            (_, ret, _), out = jax.lax.scan(step, init, keys)
+            return ret, out
+
+        def running(loop):
+            t, (_, _, alive) = loop
+            return (t < steps) & jnp.any(alive > 0)
+
+        def advance(loop):
+            t, carry = loop
+            return t + 1, step(carry, keys[t])[0]
+
+        _, (_, ret, _) = jax.lax.while_loop(running, advance, (0, init))
+        return ret, None
 
     return jax.jit(rollout)(key)

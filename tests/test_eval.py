@@ -5,15 +5,17 @@ import json
 import os
 import shutil
 
+import jax
 import numpy as np
 import pytest
-from conftest import tiny_config
+from conftest import cached_env, tiny_config
 from test_envs import USER_XML
 
 import eval as evaluate
 import train
+from amorph import rollout
 from amorph.config import Config
-from amorph.models import PolicyConfig
+from amorph.models import GraphSpec, PolicyConfig, make_policy
 
 TINY = tiny_config()
 ARGS = ["--episodes", "3", "--episode-length", "20"]
@@ -135,3 +137,25 @@ def test_video_and_attention_maps(runs, tmp_path):
     # An MLP policy has no attention to plot: a clear error and a non-zero exit.
     argv = [str(runs / "seed0"), "--morphologies", "cheetah_2_back", "--attention", str(tmp_path / "a.png"), *ARGS]
     assert evaluate.main(argv) == 1
+
+
+def test_rollout_stops_early_with_the_returns_of_the_whole_horizon():
+    """The evaluation rollout without a record stops when every first episode is over; its returns
+    equal those of the rollout that steps the whole horizon (with a record)."""
+    env = cached_env(["hopper_3"], num_envs=4, episode_length=40)
+    policy = make_policy(PolicyConfig(kind="mlp", hidden=16), GraphSpec.from_env(env))
+    params = policy.init(jax.random.PRNGKey(0), jax.jit(env.reset)(jax.random.PRNGKey(1)).obs)
+    key, steps = jax.random.PRNGKey(2), 60  # more steps than an episode: the scan runs on after
+
+    def same(obs):
+        return obs
+
+    early, none = rollout.first_episodes(env, policy, params, same, key, steps, deterministic=False)
+    whole, alive = rollout.first_episodes(
+        env, policy, params, same, key, steps, deterministic=False, record=lambda s, e, a, r: a
+    )
+    assert none is None
+    np.testing.assert_allclose(early, whole, rtol=1e-5)  # two compiled programs: float32 rounding
+    alive = np.asarray(alive)
+    assert alive[-1].sum() == 0  # every first episode ended within the horizon
+    assert (alive.sum(0) < 40).any(), alive.sum(0)  # some ended by falling, before the episode length
