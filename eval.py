@@ -15,7 +15,7 @@ plots a transformer policy's attention within the first morphology's rollout.
 
 from __future__ import annotations
 
-import amorph.xla_flags  # noqa: F401  (first: a CPU flag MJX needs must be set before JAX starts)
+import amorph.xla_flags  # (first: a CPU flag MJX needs must be set before JAX starts)
 
 # isort: split
 import argparse
@@ -122,6 +122,7 @@ def main(argv=None) -> int:
     p.add_argument("--attention", default=None, metavar="FILE", help="attention maps of a transformer policy (.png)")
     p.add_argument("--video-steps", type=int, default=300, help="control steps rendered per morphology")
     args = p.parse_args(argv)
+    amorph.xla_flags.use_compilation_cache()  # the seeds' rollouts are one program: compiled once
     targets = list(args.xml)
     if args.morphologies:
         targets += [n for n in args.morphologies.split(",") if n]

@@ -6,6 +6,8 @@ attention maps.
 
 from __future__ import annotations
 
+import functools
+
 import jax
 import jax.numpy as jnp
 
@@ -17,22 +19,27 @@ def first_episodes(env, policy, params, policy_input, key, steps: int, determini
     policy acts on, the policy's extras, alive [B] (1 until the first episode ends) and the
     return so far [B]; what it returns is stacked over all `steps`. Without it the rollout stops
     as soon as every first episode is over (a policy that falls in 20 steps costs 20 steps, not
-    the episode length); the returns are the same either way. Runs in one jit.
+    the episode length); the returns are the same either way. Runs in one jit, which takes
+    `params` and `policy_input` (a `jax.tree_util.Partial`, as the learners' `policy_input` gives
+    it) as arguments: captured in the function, their arrays would be constants of the compiled
+    program, so that every checkpoint (every seed) compiled its own.
     """
+    if not isinstance(policy_input, jax.tree_util.Partial):
+        policy_input = jax.tree_util.Partial(policy_input)
 
-    def step(carry, key):
+    def step(params, policy_input, carry, key):
         state, ret, alive = carry
         action, extras = policy.act(params, policy_input(state.obs), key, deterministic)
         out = None if record is None else record(state, extras, alive, ret)
         nxt = env.step(state, action)
         return (nxt, ret + alive * nxt.reward, alive * (1.0 - nxt.done)), out
 
-    def rollout(key):
+    def rollout(key, params, policy_input):
         key, k_reset = jax.random.split(key)
         init = (env.reset(k_reset), jnp.zeros(env.batch_size), jnp.ones(env.batch_size))
         keys = jax.random.split(key, steps)
         if record is not None:
-            (_, ret, _), out = jax.lax.scan(step, init, keys)
+            (_, ret, _), out = jax.lax.scan(functools.partial(step, params, policy_input), init, keys)
             return ret, out
 
         def running(loop):
@@ -41,9 +48,9 @@ def first_episodes(env, policy, params, policy_input, key, steps: int, determini
 
         def advance(loop):
             t, carry = loop
-            return t + 1, step(carry, keys[t])[0]
+            return t + 1, step(params, policy_input, carry, keys[t])[0]
 
         _, (_, ret, _) = jax.lax.while_loop(running, advance, (0, init))
         return ret, None
 
-    return jax.jit(rollout)(key)
+    return jax.jit(rollout)(key, params, policy_input)

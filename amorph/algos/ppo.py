@@ -190,8 +190,9 @@ class PPO:
         return obs.replace(nodes=normalizer(obs.nodes, obs.mask, self.config.obs_clip))
 
     def policy_input(self, state: TrainState):
-        """obs -> what the trained policy acts on (eval.py, rendering)."""
-        return lambda obs: self.normalize(state.normalizer, obs)
+        """obs -> what the trained policy acts on (eval.py, rendering); a pytree holding the
+        normaliser, so a jitted rollout takes it as an argument, not as constants of its program."""
+        return jax.tree_util.Partial(self.normalize, state.normalizer)
 
     def init(self, key: jax.Array, device: int | jax.Array = 0) -> TrainState:
         """Parameters from `key` (the same on every device); environments and sampling from `key`

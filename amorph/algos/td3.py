@@ -121,6 +121,10 @@ def critic_loss(q, targets, mask):
     return jax.vmap(lambda qi: masked_mean(jnp.square(qi - targets), mask).mean())(q).sum()
 
 
+def _raw_features(obs: GraphObs) -> GraphObs:
+    return obs
+
+
 class TD3:
     """Binds an environment batch, a policy and a config into init / update functions (see module
     docstring; data parallelism as in amorph.algos.common)."""
@@ -164,7 +168,7 @@ class TD3:
 
     def policy_input(self, state: TD3State):
         """obs -> what the trained policy acts on: TD3 acts on raw features, as SMP and Amorpheus."""
-        return lambda obs: obs
+        return jax.tree_util.Partial(_raw_features)
 
     def actor(self, params, obs: GraphObs) -> jax.Array:
         mean, _, _ = self.policy.apply(params, obs)
