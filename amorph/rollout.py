@@ -19,7 +19,9 @@ def first_episodes(env, policy, params, policy_input, key, steps: int, determini
     policy acts on, the policy's extras, alive [B] (1 until the first episode ends) and the
     return so far [B]; what it returns is stacked over all `steps`. Without it the rollout stops
     as soon as every first episode is over (a policy that falls in 20 steps costs 20 steps, not
-    the episode length); the returns are the same either way. Runs in one jit, which takes
+    the episode length). The two are different compiled programs, so their returns agree to
+    float32 rounding, which over long episodes of a falling robot can still move one episode's
+    return (docs/results.md, Table 6.1). Runs in one jit, which takes
     `params` and `policy_input` (a `jax.tree_util.Partial`, as the learners' `policy_input` gives
     it) as arguments: captured in the function, their arrays would be constants of the compiled
     program, so that every checkpoint (every seed) compiled its own.
