@@ -51,30 +51,50 @@ def aggregate(per_run: list[np.ndarray]) -> tuple[float, float]:
 def policy_for(run_dir, targets, episodes: int, episode_length: int | None):
     """(config, env over `targets` with `episodes` environments each, policy, params, policy_input)
     of a checkpoint; a clear error where its policy cannot act on a target, found from the run's
-    config before the checkpoint is read."""
+    config before the checkpoint is read. Seeds of one experiment share the env and the policy."""
     run_dir = pathlib.Path(run_dir)
     config = checkpoint.read_config(run_dir)
     if config.seeds > 1:
         raise ValueError(f"{run_dir} holds {config.seeds} seeds; evaluate its seed_* folders")
     runner = _runner(config)
-    trained_nodes = runner.learner.env.max_nodes
-    largest = max(envs.load(t).num_nodes for t in morphologies.resolve(targets))
-    if config.policy.kind == "mlp" and largest > trained_nodes:
+    length = episode_length or config.episode_length
+    trained = runner.learner.env
+    largest = _largest(tuple(targets))
+    if config.policy.kind == "mlp" and largest > trained.max_nodes:
         raise ValueError(
-            f"{run_dir}: the MLP policy was trained for {trained_nodes} nodes; it cannot act on a robot with {largest}"
+            f"{run_dir}: the MLP policy was trained for {trained.max_nodes} nodes; "
+            f"it cannot act on a robot with {largest}"
         )
-    env = envs.make(
-        targets,
-        num_envs=episodes,
-        features=runner.learner.env.scheme,
-        physics=config.physics,
-        episode_length=episode_length or config.episode_length,
-        max_nodes=trained_nodes if config.policy.kind == "mlp" else None,
+    env, policy = _batch(
+        tuple(targets), episodes, length, trained.scheme, trained.max_nodes, config.physics, config.policy
     )
-    policy = make_policy(config.policy, GraphSpec.from_env(env, config.policy.topology))
     saved = (checkpoint.manager(run_dir).latest_step(), checkpoint.latest_portable(run_dir))
     state = _learner_state(run_dir.resolve(), saved, config)
     return config, env, policy, state.params["policy"], runner.learner.policy_input(state)
+
+
+@functools.cache
+def _batch(targets: tuple, episodes: int, episode_length: int, scheme: str, trained_nodes: int, physics, policy_config):
+    """(env, policy) of a target set for a run's policy, built once per process: the seeds of an
+    experiment share them, and so share one traced and compiled rollout (`_rollout`)."""
+    env = envs.make(
+        list(targets),
+        num_envs=episodes,
+        features=scheme,
+        physics=physics,
+        episode_length=episode_length,
+        max_nodes=trained_nodes if policy_config.kind == "mlp" else None,
+    )
+    return env, make_policy(policy_config, GraphSpec.from_env(env, policy_config.topology))
+
+
+@functools.cache
+def _largest(targets: tuple) -> int:
+    """The most nodes of any robot in `targets` (an unknown name or a bad XML errs here)."""
+    return max(envs.load(t).num_nodes for t in morphologies.resolve(list(targets)))
+
+
+_rollout = functools.cache(rollout.compiled)  # per (env, policy, steps, deterministic)
 
 
 @functools.cache
@@ -99,8 +119,8 @@ def evaluate_run(run_dir, targets, episodes: int, stochastic: bool, episode_leng
     """{morphology: per-episode returns [episodes]} for one checkpoint."""
     _, env, policy, params, policy_input = policy_for(run_dir, targets, episodes, episode_length)
 
-    returns, _ = rollout.first_episodes(
-        env, policy, params, policy_input, jax.random.PRNGKey(seed), env.episode_length, not stochastic
+    returns, _ = _rollout(env, policy, env.episode_length, not stochastic)(
+        jax.random.PRNGKey(seed), params, policy_input
     )
     returns = np.asarray(returns)
     return {name: returns[env.morph_id == k] for k, name in enumerate(env.names)}

@@ -21,13 +21,22 @@ def first_episodes(env, policy, params, policy_input, key, steps: int, determini
     as soon as every first episode is over (a policy that falls in 20 steps costs 20 steps, not
     the episode length). The two are different compiled programs, so their returns agree to
     float32 rounding, which over long episodes of a falling robot can still move one episode's
-    return (docs/results.md, Table 6.1). Runs in one jit, which takes
-    `params` and `policy_input` (a `jax.tree_util.Partial`, as the learners' `policy_input` gives
-    it) as arguments: captured in the function, their arrays would be constants of the compiled
-    program, so that every checkpoint (every seed) compiled its own.
+    return (docs/results.md, Table 6.1). `policy_input` is a `jax.tree_util.Partial`, as the
+    learners' `policy_input` gives it; a plain function is wrapped.
     """
     if not isinstance(policy_input, jax.tree_util.Partial):
         policy_input = jax.tree_util.Partial(policy_input)
+    return compiled(env, policy, steps, deterministic, record)(key, params, policy_input)
+
+
+def compiled(env, policy, steps: int, deterministic: bool = True, record=None):
+    """The jitted rollout `(key, params, policy_input) -> (returns, records)` of `first_episodes`.
+
+    The parameters and the `policy_input` Partial are its arguments: captured in the function,
+    their arrays would be constants of the compiled program, so that every checkpoint (every seed)
+    compiled its own. Kept, it is traced once for all checkpoints of one environment and policy
+    whose `policy_input` has the same function (eval.py keeps one per target set).
+    """
 
     def step(params, policy_input, carry, key):
         state, ret, alive = carry
@@ -55,4 +64,4 @@ def first_episodes(env, policy, params, policy_input, key, steps: int, determini
         _, (_, ret, _) = jax.lax.while_loop(running, advance, (0, init))
         return ret, None
 
-    return jax.jit(rollout)(key, params, policy_input)
+    return jax.jit(rollout)

@@ -122,6 +122,11 @@ def clipped_surrogate(ratio: jax.Array, advantage: jax.Array, clip: float) -> ja
     return jnp.minimum(ratio * advantage, jnp.clip(ratio, 1 - clip, 1 + clip) * advantage).mean()
 
 
+def normalized(normalizer: Normalizer, clip: float, obs: GraphObs) -> GraphObs:
+    """What a PPO policy sees: node features through the running normaliser, clipped to +-clip."""
+    return obs.replace(nodes=normalizer(obs.nodes, obs.mask, clip))
+
+
 def ppo_loss(params, policy: Policy, value_fn, batch: dict, config: PPOConfig):
     """Clipped surrogate + value loss - entropy bonus; returns (loss, metrics)."""
     obs = GraphObs(batch["obs"], batch["mask"], batch["morph_id"])
@@ -187,12 +192,13 @@ class PPO:
 
     def normalize(self, normalizer: Normalizer, obs: GraphObs) -> GraphObs:
         """What the policy sees: node features through the running normaliser."""
-        return obs.replace(nodes=normalizer(obs.nodes, obs.mask, self.config.obs_clip))
+        return normalized(normalizer, self.config.obs_clip, obs)
 
     def policy_input(self, state: TrainState):
         """obs -> what the trained policy acts on (eval.py, rendering); a pytree holding the
-        normaliser, so a jitted rollout takes it as an argument, not as constants of its program."""
-        return jax.tree_util.Partial(self.normalize, state.normalizer)
+        normaliser, so a jitted rollout takes it as an argument, not as constants of its program; its
+        function is one for all learners, so one rollout serves every seed's checkpoint."""
+        return jax.tree_util.Partial(normalized, state.normalizer, self.config.obs_clip)
 
     def init(self, key: jax.Array, device: int | jax.Array = 0) -> TrainState:
         """Parameters from `key` (the same on every device); environments and sampling from `key`
