@@ -5,12 +5,13 @@
     python eval.py runs/default-0 --xml path/to/robot.xml
     python eval.py runs/amorpheus --morphologies walker_7_main --video walker.mp4 --attention attention.png
 
-Runs `--episodes` episodes per morphology in one jitted batch (the deterministic mean action unless
-`--stochastic`), prints mean return and its standard error per morphology, and writes eval.json and
-eval.csv. Several run folders (seeds) aggregate as in the thesis's Table 6.1: the mean over seeds of
-the per-seed means, with the standard error over seeds. --video renders the first run's first
-episode of every morphology offscreen (MUJOCO_GL, default egl: see amorph/render.py); --attention
-plots a transformer policy's attention within the first morphology's rollout.
+Runs `--episodes` episodes per morphology in a jitted batch of its own (the deterministic mean
+action unless `--stochastic`; the morphologies' programs compile side by side, one per core), prints
+mean return and its standard error per morphology, and writes eval.json and eval.csv. Several run
+folders (seeds) aggregate as in the thesis's Table 6.1: the mean over seeds of the per-seed means,
+with the standard error over seeds. --video renders the first run's first episode of every
+morphology offscreen (MUJOCO_GL, default egl: see amorph/render.py); --attention plots a
+transformer policy's attention within the first morphology's rollout.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ import amorph.xla_flags  # (first: a CPU flag MJX needs must be set before JAX s
 
 # isort: split
 import argparse
+import concurrent.futures
 import csv
 import functools
 import json
@@ -76,7 +78,7 @@ def policy_for(run_dir, targets, episodes: int, episode_length: int | None):
 @functools.cache
 def _batch(targets: tuple, episodes: int, episode_length: int, scheme: str, trained_nodes: int, physics, policy_config):
     """(env, policy) of a target set for a run's policy, built once per process: the seeds of an
-    experiment share them, and so share one traced and compiled rollout (`_rollout`)."""
+    experiment share them, and so share one compiled rollout (`_compiled`)."""
     env = envs.make(
         list(targets),
         num_envs=episodes,
@@ -92,9 +94,6 @@ def _batch(targets: tuple, episodes: int, episode_length: int, scheme: str, trai
 def _largest(targets: tuple) -> int:
     """The most nodes of any robot in `targets` (an unknown name or a bad XML errs here)."""
     return max(envs.load(t).num_nodes for t in morphologies.resolve(list(targets)))
-
-
-_rollout = functools.cache(rollout.compiled)  # per (env, policy, steps, deterministic)
 
 
 @functools.cache
@@ -116,14 +115,41 @@ def _learner_state(run_dir: pathlib.Path, saved: tuple, config):
 
 
 def evaluate_run(run_dir, targets, episodes: int, stochastic: bool, episode_length: int | None, seed: int):
-    """{morphology: per-episode returns [episodes]} for one checkpoint."""
-    _, env, policy, params, policy_input = policy_for(run_dir, targets, episodes, episode_length)
+    """{morphology: per-episode returns [episodes]} for one checkpoint. Each morphology is a batch
+    and a compiled rollout of its own, so that the rollouts compile side by side (`_compiled`) and
+    each stops when its own episodes are over."""
+    parts = [policy_for(run_dir, [name], episodes, episode_length) for name in morphologies.resolve(targets)]
+    key = jax.random.PRNGKey(seed)
+    calls = [
+        (env, policy, (jax.random.fold_in(key, k), params, pi)) for k, (_, env, policy, params, pi) in enumerate(parts)
+    ]
+    programs = _compiled([(env, policy, not stochastic, args) for env, policy, args in calls])
+    return {
+        env.names[0]: np.asarray(program(*args)[0]) for (env, _, args), program in zip(calls, programs, strict=True)
+    }
 
-    returns, _ = _rollout(env, policy, env.episode_length, not stochastic)(
-        jax.random.PRNGKey(seed), params, policy_input
-    )
-    returns = np.asarray(returns)
-    return {name: returns[env.morph_id == k] for k, name in enumerate(env.names)}
+
+_PROGRAMS: dict = {}  # compiled rollouts by (env, policy, deterministic, argument structure and shapes)
+
+
+def _compiled(calls):
+    """The compiled rollout of each (env, policy, deterministic, args): traced one after another,
+    then compiled in threads, one per core (XLA compiles outside Python's lock), so that a table
+    over seven centipedes compiles in the time of its largest few, not of all seven in one program;
+    kept for the seeds after the first."""
+
+    def key(env, policy, deterministic, args):
+        shapes = tuple((np.shape(x), getattr(x, "dtype", type(x))) for x in jax.tree_util.tree_leaves(args))
+        return env, policy, deterministic, jax.tree_util.tree_structure(args), shapes
+
+    todo = {}
+    for env, policy, deterministic, args in calls:
+        k = key(env, policy, deterministic, args)
+        if k not in _PROGRAMS and k not in todo:
+            todo[k] = rollout.compiled(env, policy, env.episode_length, deterministic).lower(*args)
+    with concurrent.futures.ThreadPoolExecutor(max(1, min(len(todo), os.cpu_count() or 1))) as pool:
+        _PROGRAMS.update(zip(todo, pool.map(lambda lowered: lowered.compile(), todo.values()), strict=True))
+    return [_PROGRAMS[key(*call)] for call in calls]
 
 
 def main(argv=None) -> int:

@@ -41,6 +41,7 @@ def test_aggregate_by_hand():
 
 def test_zero_shot_table_on_seen_unseen_and_user_robots(runs, capsys):
     out = runs / "table"
+    programs = len(evaluate._PROGRAMS)
     code = evaluate.main(
         [
             str(runs / "seed0"),
@@ -66,10 +67,8 @@ def test_zero_shot_table_on_seen_unseen_and_user_robots(runs, capsys):
         assert row["mean_return"] == pytest.approx(np.mean(means))
         assert row["standard_error"] == pytest.approx(np.std(means, ddof=1) / np.sqrt(2))
     assert (out / "eval.csv").read_text().count("\n") == 4
-    # The two seeds shared one environment, policy and rollout, traced and compiled once.
-    targets = [str(runs / "robot.xml"), "cheetah_2_back", "cheetah_2_front"]
-    _, env, policy, _, _ = evaluate.policy_for(runs / "seed1", targets, 3, 20)
-    assert evaluate._rollout(env, policy, env.episode_length, True)._cache_size() == 1
+    # The two seeds shared one compiled rollout per morphology.
+    assert len(evaluate._PROGRAMS) - programs == 3
 
 
 def test_errors_exit_non_zero_and_name_the_problem(runs, tmp_path, capsys):
