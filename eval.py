@@ -7,11 +7,11 @@
 
 Runs `--episodes` episodes per morphology in a jitted batch of its own (the deterministic mean
 action unless `--stochastic`; the morphologies' programs compile side by side, one per core), prints
-mean return and its standard error per morphology, and writes eval.json and eval.csv. Several run
-folders (seeds) aggregate as in the thesis's Table 6.1: the mean over seeds of the per-seed means,
-with the standard error over seeds. --video renders the first run's first episode of every
-morphology offscreen (MUJOCO_GL, default egl: see amorph/render.py); --attention plots a
-transformer policy's attention within the first morphology's rollout.
+mean return, its standard error and the mean episode length per morphology, and writes eval.json
+and eval.csv. Several run folders (seeds) aggregate as in the thesis's Table 6.1: the mean over
+seeds of the per-seed means, with the standard error over seeds. --video renders the first run's
+first episode of every morphology offscreen (MUJOCO_GL, default egl: see amorph/render.py);
+--attention plots a transformer policy's attention within the first morphology's rollout.
 """
 
 from __future__ import annotations
@@ -115,7 +115,8 @@ def _learner_state(run_dir: pathlib.Path, saved: tuple, config):
 
 
 def evaluate_run(run_dir, targets, episodes: int, stochastic: bool, episode_length: int | None, seed: int):
-    """{morphology: per-episode returns [episodes]} for one checkpoint. Each morphology is a batch
+    """{morphology: (returns [episodes], lengths [episodes] in control steps)} for one checkpoint.
+    Each morphology is a batch
     and a compiled rollout of its own, so that the rollouts compile side by side (`_compiled`) and
     each stops when its own episodes are over."""
     parts = [policy_for(run_dir, [name], episodes, episode_length) for name in morphologies.resolve(targets)]
@@ -124,9 +125,11 @@ def evaluate_run(run_dir, targets, episodes: int, stochastic: bool, episode_leng
         (env, policy, (jax.random.fold_in(key, k), params, pi)) for k, (_, env, policy, params, pi) in enumerate(parts)
     ]
     programs = _compiled([(env, policy, not stochastic, args) for env, policy, args in calls])
-    return {
-        env.names[0]: np.asarray(program(*args)[0]) for (env, _, args), program in zip(calls, programs, strict=True)
-    }
+    out = {}
+    for (env, _, args), program in zip(calls, programs, strict=True):
+        returns, lengths, _ = program(*args)
+        out[env.names[0]] = (np.asarray(returns), np.asarray(lengths))
+    return out
 
 
 _PROGRAMS: dict = {}  # compiled rollouts by (env, policy, deterministic, argument structure and shapes)
@@ -187,28 +190,32 @@ def main(argv=None) -> int:
         return 1
     rows = []
     print(
-        f"{'morphology':28s} {'mean return':>12s} {'s.e.':>9s}   ({len(args.runs)} run(s) x {args.episodes} episodes)"
+        f"{'morphology':28s} {'mean return':>12s} {'s.e.':>9s} {'length':>8s}"
+        f"   ({len(args.runs)} run(s) x {args.episodes} episodes)"
     )
     for name in per_run[0]:
-        mean, se = aggregate([r[name] for r in per_run])
+        mean, se = aggregate([r[name][0] for r in per_run])
+        length = float(np.mean([r[name][1] for r in per_run]))
         rows.append(
             {
                 "morphology": name,
                 "mean_return": mean,
                 "standard_error": se,
-                "per_run_returns": [r[name].tolist() for r in per_run],
+                "mean_length": length,  # control steps, over every run's episodes
+                "per_run_returns": [r[name][0].tolist() for r in per_run],
+                "per_run_lengths": [r[name][1].astype(int).tolist() for r in per_run],
             }
         )
-        print(f"{name:28s} {mean:12.1f} {se:9.1f}")
+        print(f"{name:28s} {mean:12.1f} {se:9.1f} {length:8.1f}")
     out = pathlib.Path(args.out or pathlib.Path(args.runs[0]) / "eval")
     out.mkdir(parents=True, exist_ok=True)
     meta = {"runs": args.runs, "episodes": args.episodes, "stochastic": args.stochastic, "results": rows}
     (out / "eval.json").write_text(json.dumps(meta, indent=2))
     with (out / "eval.csv").open("w", newline="") as f:
         writer = csv.writer(f)
-        writer.writerow(["morphology", "mean_return", "standard_error"])
+        writer.writerow(["morphology", "mean_return", "standard_error", "mean_length"])
         for row in rows:
-            writer.writerow([row["morphology"], row["mean_return"], row["standard_error"]])
+            writer.writerow([row["morphology"], row["mean_return"], row["standard_error"], row["mean_length"]])
     print(f"wrote {out / 'eval.json'} and {out / 'eval.csv'}")
     if args.video or args.attention:
         try:

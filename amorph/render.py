@@ -45,7 +45,7 @@ def record(env, policy, params, policy_input, key, steps: int, deterministic: bo
             out["attention"] = extras["attention"][:, rows]
         return out
 
-    _, out = rollout.first_episodes(env, policy, params, policy_input, key, steps, deterministic, keep)
+    _, _, out = rollout.first_episodes(env, policy, params, policy_input, key, steps, deterministic, keep)
     out = jax.device_get(out)
     return Recording(
         qpos=[np.asarray(q) for q in out["qpos"]],

@@ -13,7 +13,8 @@ import jax.numpy as jnp
 
 
 def first_episodes(env, policy, params, policy_input, key, steps: int, deterministic: bool = True, record=None):
-    """(return [B] of each environment's first episode, per-step records [steps, ...] or None).
+    """(return [B] and length [B] (control steps) of each environment's first episode, per-step
+    records [steps, ...] or None).
 
     `record(state, extras, alive, ret)`, if given, is called before every step with the state the
     policy acts on, the policy's extras, alive [B] (1 until the first episode ends) and the
@@ -30,7 +31,8 @@ def first_episodes(env, policy, params, policy_input, key, steps: int, determini
 
 
 def compiled(env, policy, steps: int, deterministic: bool = True, record=None):
-    """The jitted rollout `(key, params, policy_input) -> (returns, records)` of `first_episodes`.
+    """The jitted rollout `(key, params, policy_input) -> (returns, lengths, records)` of
+    `first_episodes`.
 
     The parameters and the `policy_input` Partial are its arguments: captured in the function,
     their arrays would be constants of the compiled program, so that every checkpoint (every seed)
@@ -39,29 +41,30 @@ def compiled(env, policy, steps: int, deterministic: bool = True, record=None):
     """
 
     def step(params, policy_input, carry, key):
-        state, ret, alive = carry
+        state, ret, length, alive = carry
         action, extras = policy.act(params, policy_input(state.obs), key, deterministic)
         out = None if record is None else record(state, extras, alive, ret)
         nxt = env.step(state, action)
-        return (nxt, ret + alive * nxt.reward, alive * (1.0 - nxt.done)), out
+        return (nxt, ret + alive * nxt.reward, length + alive, alive * (1.0 - nxt.done)), out
 
     def rollout(key, params, policy_input):
         key, k_reset = jax.random.split(key)
-        init = (env.reset(k_reset), jnp.zeros(env.batch_size), jnp.ones(env.batch_size))
+        zeros = jnp.zeros(env.batch_size)
+        init = (env.reset(k_reset), zeros, zeros, jnp.ones(env.batch_size))
         keys = jax.random.split(key, steps)
         if record is not None:
-            (_, ret, _), out = jax.lax.scan(functools.partial(step, params, policy_input), init, keys)
-            return ret, out
+            (_, ret, length, _), out = jax.lax.scan(functools.partial(step, params, policy_input), init, keys)
+            return ret, length, out
 
         def running(loop):
-            t, (_, _, alive) = loop
+            t, (_, _, _, alive) = loop
             return (t < steps) & jnp.any(alive > 0)
 
         def advance(loop):
             t, carry = loop
             return t + 1, step(params, policy_input, carry, keys[t])[0]
 
-        _, (_, ret, _) = jax.lax.while_loop(running, advance, (0, init))
-        return ret, None
+        _, (_, ret, length, _) = jax.lax.while_loop(running, advance, (0, init))
+        return ret, length, None
 
     return jax.jit(rollout)

@@ -66,6 +66,9 @@ def test_zero_shot_table_on_seen_unseen_and_user_robots(runs, capsys):
         means = [r.mean() for r in per_run]
         assert row["mean_return"] == pytest.approx(np.mean(means))
         assert row["standard_error"] == pytest.approx(np.std(means, ddof=1) / np.sqrt(2))
+        lengths = np.asarray(row["per_run_lengths"])
+        assert lengths.shape == (2, 3) and ((lengths >= 1) & (lengths <= 20)).all()  # within --episode-length
+        assert row["mean_length"] == pytest.approx(lengths.mean())
     assert (out / "eval.csv").read_text().count("\n") == 4
     # The two seeds shared one compiled rollout per morphology.
     assert len(evaluate._PROGRAMS) - programs == 3
@@ -144,7 +147,7 @@ def test_video_and_attention_maps(runs, tmp_path):
 
 def test_rollout_stops_early_with_the_returns_of_the_whole_horizon():
     """The evaluation rollout without a record stops when every first episode is over; its returns
-    equal those of the rollout that steps the whole horizon (with a record)."""
+    and lengths equal those of the rollout that steps the whole horizon (with a record)."""
     env = cached_env(["hopper_3"], num_envs=4, episode_length=40)
     policy = make_policy(PolicyConfig(kind="mlp", hidden=16), GraphSpec.from_env(env))
     params = policy.init(jax.random.PRNGKey(0), jax.jit(env.reset)(jax.random.PRNGKey(1)).obs)
@@ -153,8 +156,8 @@ def test_rollout_stops_early_with_the_returns_of_the_whole_horizon():
     def same(obs):
         return obs
 
-    early, none = rollout.first_episodes(env, policy, params, same, key, steps, deterministic=False)
-    whole, alive = rollout.first_episodes(
+    early, lengths, none = rollout.first_episodes(env, policy, params, same, key, steps, deterministic=False)
+    whole, whole_lengths, alive = rollout.first_episodes(
         env, policy, params, same, key, steps, deterministic=False, record=lambda s, e, a, r: a
     )
     assert none is None
@@ -162,3 +165,6 @@ def test_rollout_stops_early_with_the_returns_of_the_whole_horizon():
     alive = np.asarray(alive)
     assert alive[-1].sum() == 0  # every first episode ended within the horizon
     assert (alive.sum(0) < 40).any(), alive.sum(0)  # some ended by falling, before the episode length
+    # An episode's length counts the control steps it was alive for, the one that ended it included.
+    np.testing.assert_array_equal(whole_lengths, alive.sum(0))
+    np.testing.assert_array_equal(lengths, whole_lengths)
