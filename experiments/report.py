@@ -107,6 +107,15 @@ def _fmt(mean: float, se: float, partial: bool = False) -> str:
     return text + (" *partial*" if partial else "")
 
 
+def _eval_cell(row: dict, partial: bool) -> str:
+    """An eval.py table's row as a cell: mean return (standard error over seeds), and the mean
+    episode length where the table has it (eval.py's tables before lengths were added do not)."""
+    text = _fmt(row["mean_return"], row["standard_error"])
+    if "mean_length" in row:
+        text += f", {row['mean_length']:.0f} steps"
+    return text + (" *partial*" if partial else "")
+
+
 def _plot_curves(groups: dict[str, Job], metric: str, title: str, path: pathlib.Path, ylabel: str):
     import matplotlib  # noqa: PLC0415
 
@@ -228,10 +237,7 @@ def chapter5(jobs: dict[str, Job], figures: pathlib.Path, rel: str) -> list[str]
         for name in names:
             lines.append(
                 f"| {name} | "
-                + " | ".join(
-                    _fmt(e[name]["mean_return"], e[name]["standard_error"], jobs[f"{k}-c20"].eval_partial("transfer"))
-                    for k, e in evals.items()
-                )
+                + " | ".join(_eval_cell(e[name], jobs[f"{k}-c20"].eval_partial("transfer")) for k, e in evals.items())
                 + " |"
             )
         lines += _partial_evals([jobs[f"{k}-c20"].eval_note("transfer") for k in evals])
@@ -279,10 +285,7 @@ def chapter6(walker: dict[str, Job], topology: dict[str, Job], figures: pathlib.
     evals = {n: walker[n].eval("zero-shot") if n in walker else None for n in columns}
     partial = {n: walker[n].eval_partial("zero-shot") if n in walker else False for n in columns}
     for robot, thesis in THESIS_ZERO_SHOT.items():
-        cells = [
-            _fmt(e[robot]["mean_return"], e[robot]["standard_error"], partial[n]) if e and robot in e else "—"
-            for n, e in evals.items()
-        ]
+        cells = [_eval_cell(e[robot], partial[n]) if e and robot in e else "—" for n, e in evals.items()]
         lines.append(f"| {robot} | " + " | ".join(cells) + f" | {thesis['amorpheus']} | {thesis['smp']} |")
     lines += _partial_evals([walker[n].eval_note("zero-shot") for n in columns if n in walker and evals[n]])
     lines += ["", "### Topology ablation (figure 6.1)", ""]
