@@ -116,9 +116,8 @@ def _learner_state(run_dir: pathlib.Path, saved: tuple, config):
 
 def evaluate_run(run_dir, targets, episodes: int, stochastic: bool, episode_length: int | None, seed: int):
     """{morphology: (returns [episodes], lengths [episodes] in control steps)} for one checkpoint.
-    Each morphology is a batch
-    and a compiled rollout of its own, so that the rollouts compile side by side (`_compiled`) and
-    each stops when its own episodes are over."""
+    Each morphology is a batch and a compiled rollout of its own, so that the rollouts compile side
+    by side (`_compiled`) and each stops when its own episodes are over."""
     parts = [policy_for(run_dir, [name], episodes, episode_length) for name in morphologies.resolve(targets)]
     key = jax.random.PRNGKey(seed)
     calls = [

@@ -37,7 +37,7 @@ def compiled(env, policy, steps: int, deterministic: bool = True, record=None):
     The parameters and the `policy_input` Partial are its arguments: captured in the function,
     their arrays would be constants of the compiled program, so that every checkpoint (every seed)
     compiled its own. Kept, it is traced once for all checkpoints of one environment and policy
-    whose `policy_input` has the same function (eval.py keeps one per target set).
+    whose `policy_input` has the same function (eval.py keeps one per morphology).
     """
 
     def step(params, policy_input, carry, key):

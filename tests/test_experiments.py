@@ -300,3 +300,9 @@ def test_eval_of_a_partial_job_is_kept_and_marked_with_its_steps(tmp_path, monke
     # a run folder packed before the table was made (its record without it) keeps it too, from results/
     (run_dir / run.JOB_RECORD).write_text(json.dumps({**later, "evals": {}}))
     assert run.run_job(exp, job, args)["evals"]["zero-shot"]["env_steps"] == 200
+
+
+def test_an_eval_cell_shows_the_episode_length_where_the_table_has_it():
+    row = {"morphology": "walker_3_main", "mean_return": 188.1, "standard_error": 9.7}
+    assert report._eval_cell(row, partial=False) == "188 (10)"  # a table from before lengths were kept
+    assert report._eval_cell({**row, "mean_length": 117.4}, partial=True) == "188 (10), 117 steps *partial*"
