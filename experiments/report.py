@@ -385,6 +385,7 @@ CPU_BATCH = "cpu-batch-c6"  # results/CPU_BATCH/JOB: train.py runs on the develo
 CPU_BATCH_JOBS = (  # the columns' order
     "mlp-c6-b2048",
     "mlp-c6-b32768",
+    "mlp-c6-b2048-e256",
     "snowflake-c6-b2048",
     "nervenet-c6-b2048",
     "snowflake-c6-b512",
