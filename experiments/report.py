@@ -36,6 +36,11 @@ THESIS_ZERO_SHOT = {  # Table 6.1 (walker rows): mean (s.e.) over 3 seeds x 100 
 }
 
 
+def _columns(path: pathlib.Path) -> list[str]:
+    with path.open() as f:
+        return f.readline().strip().split(",")
+
+
 class Job:
     """One job's raw results: meta.json, per-seed progress CSVs, eval.json files."""
 
@@ -49,7 +54,8 @@ class Job:
         return self.meta["status"] != "finished"
 
     def curves(self, metric: str):
-        curves = [read_csv(c, metric) for c in self.csvs]
+        """(env_steps, values) per seed that logged `metric` (older runs lack policy_kl)."""
+        curves = [read_csv(c, metric) for c in self.csvs if metric in _columns(c)]
         return [c for c in curves if len(c[0])]
 
     def final(self, metric: str, fraction: float = 0.1) -> tuple[float, float, int]:
@@ -184,8 +190,8 @@ def chapter5(jobs: dict[str, Job], figures: pathlib.Path, rel: str) -> list[str]
         lines += ["No chapter 5 job has run yet; the thesis's numbers stand in their columns.", ""]
     lines += [
         "Final return: each seed's mean episode return over the last 10% of its updates, mean over seeds",
-        "(standard error over seeds). KL: approximate KL of the policy before and after each update, same",
-        "window (thesis Table 5.1).",
+        "(standard error over seeds). KL: the KL from the policy that collected an update's batch to the",
+        "policy after the update, over that batch (`policy_kl`), same window (thesis Table 5.1).",
         "",
         "| centipede | "
         + " | ".join(f"{v} return" for v in KINDS.values())
@@ -199,7 +205,7 @@ def chapter5(jobs: dict[str, Job], figures: pathlib.Path, rel: str) -> list[str]
         for kind in KINDS:
             job = jobs.get(f"{kind}-c{n}")
             ret.append(_fmt(*job.final("mean_return")[:2], job.partial) if job else "—")
-            kl.append(_fmt(*job.final("approx_kl")[:2], job.partial) if job else "—")
+            kl.append(_fmt(*job.final("policy_kl")[:2], job.partial) if job else "—")
         thesis = f"{THESIS_KL['mlp'][i]} / {THESIS_KL['nervenet'][i]}"
         lines.append(f"| {n} | " + " | ".join(ret) + " | " + " | ".join(kl) + f" | {thesis} |")
     lines += [
@@ -217,7 +223,7 @@ def chapter5(jobs: dict[str, Job], figures: pathlib.Path, rel: str) -> list[str]
     c20 = {KINDS[k]: jobs[f"{k}-c20"] for k in ("snowflake", "nervenet") if f"{k}-c20" in jobs}
     if c20:
         _plot_curves(
-            c20, "approx_kl", "policy KL per update, centipede_20 (fig. 5.11)", figures / "fig5_11_kl.png", "approx. KL"
+            c20, "policy_kl", "policy KL per update, centipede_20 (fig. 5.11)", figures / "fig5_11_kl.png", "KL"
         )
         _plot_curves(
             c20,
@@ -325,7 +331,8 @@ COMPARED_METRICS = {  # progress.csv column: (row label, format)
     "mean_length": ("episode length (control steps)", "{:.1f}"),
     "step_reward": ("reward per step", "{:.3f}"),
     "entropy": ("policy entropy (nats; {initial:.1f} at the initial log-std 0)", "{:.1f}"),
-    "approx_kl": ("policy KL per update", "{:.4f}"),
+    "policy_kl": ("policy KL per update, before to after (Table 5.1)", "{:.4f}"),
+    "approx_kl": ("approx. KL per minibatch step, mean over the update", "{:.4f}"),
     "clip_fraction": ("clipped fraction", "{:.3f}"),
 }
 
@@ -342,7 +349,10 @@ def _compared(
     lines = [f"All at {common:,} env steps per seed (mean over seeds).", ""]
     lines += ["| | " + " | ".join(jobs) + " |", "|---|" + "---|" * len(jobs), *rows]
     for metric, (label, fmt) in COMPARED_METRICS.items():
-        cells = " | ".join(fmt.format(_value_at(j, metric, common)) for j in jobs.values())
+        values = [_value_at(j, metric, common) for j in jobs.values()]
+        if not np.isfinite(values).any():
+            continue  # a metric none of these runs logged
+        cells = " | ".join(fmt.format(v) if np.isfinite(v) else "—" for v in values)
         lines.append(f"| {label.format(initial=initial)} | {cells} |")
     lines.append(
         "| status | " + " | ".join(f"{j.meta['status']}, {j.meta['env_steps']:,} steps" for j in jobs.values()) + " |"

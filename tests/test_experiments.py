@@ -58,11 +58,14 @@ def test_unknown_experiment_is_named(capsys):
     assert "ch9-nothing" in capsys.readouterr().err
 
 
-def _job(folder, status, seeds, **record):
+def _job(folder, status, seeds, policy_kl=True, **record):
+    """A job's results as run.py writes them; each seed's rows are (env steps, return, k): approx_kl
+    and clip_fraction k, policy_kl 2k (a column that runs before it was logged lack)."""
     folder.mkdir(parents=True)
     for i, rows in enumerate(seeds):
-        lines = ["update,env_steps,mean_return,approx_kl,clip_fraction,mean_length,step_reward,entropy"] + [
-            f"{j},{s},{r},{k},{k},10,-1,80" for j, (s, r, k) in enumerate(rows)
+        header = "update,env_steps,mean_return,approx_kl,clip_fraction,mean_length,step_reward,entropy"
+        lines = [header + (",policy_kl" if policy_kl else "")] + [
+            f"{j},{s},{r},{k},{k},10,-1,80" + (f",{2 * k}" if policy_kl else "") for j, (s, r, k) in enumerate(rows)
         ]
         (folder / f"seed_{i}.csv").write_text("\n".join(lines) + "\n")
     meta = {
@@ -97,7 +100,8 @@ def test_report_final_returns_by_hand(tmp_path):
     assert "| ch5-scaling/nervenet-c6 | not run yet |" in text
     assert "| 4 | 2x from its checkpoint; 1x from its export, fresh environments, replay buffer emptied |" in text
     assert "| 1 s | — | one call |" in text  # a record without calls or resumes
-    assert "| 20 | 40 (12) | 100 *partial* |" in text  # s.e. of one seed is undefined: none shown
+    # s.e. of one seed is undefined: none shown; KL is Table 5.1's, policy_kl (2 x approx_kl here)
+    assert "| 20 | 40 (12) | 100 *partial* | — | 0.400 (0.000) | 0.400 *partial* | — | 0.044 / 0.123 |" in text
     assert (tmp_path / "docs" / "media" / "results" / "fig5_7_c20.png").stat().st_size > 0
     # the minibatch-2,048 job and the thesis's batch (ch5-scaling) compared where both have been: 500
     # steps (snowflake-c20's return is 0 there)
@@ -115,13 +119,15 @@ def test_report_compares_the_cpu_batch_runs_at_their_common_steps(tmp_path):
     a = "XLA_FLAGS=--x python train.py --preset mlp-centipede20 --ppo.num_envs 16 --ppo.rollout 128"
     b = "python train.py --preset nervenet-centipede20 --ppo.num_envs 1024 --ppo.rollout 32 --seeds 1"
     _job(cpu / "mlp-c6-b2048", "partial", [[(s, s / 100, 0.01) for s in range(100, 900, 100)]], command=a)
-    _job(cpu / "nervenet-c6-b2048", "finished", [[(s, -s / 100, 0.002) for s in range(200, 1200, 200)]], command=b)
+    nervenet = [[(s, -s / 100, 0.002) for s in range(200, 1200, 200)]]
+    _job(cpu / "nervenet-c6-b2048", "finished", nervenet, policy_kl=False, command=b)  # logged before policy_kl
     text = report.report(results, tmp_path / "docs" / "results.md")
     # the columns as the commands set them, in CPU_BATCH_JOBS's order
     assert "| | MLP, 16 envs x 128 steps | NerveNet, 1,024 envs x 32 steps |" in text
     # common steps: 800 (the shorter run); the longer one's last update at or before it is at 800 too
     assert "All at 800 env steps per seed" in text and "| episode return | 8.0 | -8.0 |" in text
     assert "| steps per update | 2,048 | 32,768 |" in text
+    assert "| policy KL per update, before to after (Table 5.1) | 0.0200 | — |" in text
     assert "| policy entropy (nats; 22.7 at the initial log-std 0) | 80.0 | 80.0 |" in text  # 16 actions
     assert f"- `{a}` (test, 1 s)" in text and f"- `{b}` (test, 1 s)" in text
     with pytest.raises(ValueError, match="sets no --ppo.rollout"):

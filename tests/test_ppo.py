@@ -20,7 +20,7 @@ from flax import serialization
 import train
 from amorph import checkpoint
 from amorph.algos.common import episode_metrics
-from amorph.algos.ppo import PPOConfig, clipped_surrogate, compute_gae, gaussian_logp
+from amorph.algos.ppo import PPOConfig, clipped_surrogate, compute_gae, flattened, gaussian_kl, gaussian_logp
 from amorph.config import Config, flags, from_args, parser
 from amorph.logging import RunLogger
 from amorph.logging import line as progress_line
@@ -63,6 +63,15 @@ def test_gaussian_logp_by_hand_and_masked():
     logp = gaussian_logp(jnp.array([[0.5, 9.0]]), jnp.zeros((1, 2)), jnp.full((1, 2), 0.1), jnp.array([[True, False]]))
     expected = -0.5 * (0.5 / np.exp(0.1)) ** 2 - 0.1 - 0.5 * np.log(2 * np.pi)
     np.testing.assert_allclose(float(logp[0]), expected, rtol=1e-6)
+
+
+def test_gaussian_kl_by_hand_and_masked():
+    # KL(N(0, 1) || N(1, 2^2)) = log 2 + (1 + 1) / (2 * 4) - 1/2; a masked node adds nothing.
+    p_mean, p_log_std = jnp.array([[0.0, 5.0]]), jnp.array([[0.0, 1.0]])
+    q_mean, q_log_std = jnp.array([[1.0, -5.0]]), jnp.array([[np.log(2.0), 0.0]])
+    kl = gaussian_kl(p_mean, p_log_std, q_mean, q_log_std, jnp.array([[True, False]]))
+    np.testing.assert_allclose(float(kl[0]), np.log(2.0) + 2 / 8 - 0.5, rtol=1e-6)
+    assert float(gaussian_kl(p_mean, p_log_std, p_mean, p_log_std, jnp.ones((1, 2), bool))[0]) == 0.0
 
 
 def test_episode_metrics_by_hand():
@@ -266,6 +275,19 @@ def test_sigterm_stops_with_a_checkpoint_and_the_run_resumes(tmp_path):
     assert int(resumed.update) == stopped_at + 1
 
 
+def test_policy_kl_starts_from_the_gaussians_that_acted():
+    """Table 5.1's KL of an update is measured from the policy that collected the batch: for the
+    same parameters it is 0, so the stored means and log-stds match the batch's inputs."""
+    learner = train.build(TINY)
+    state = learner.init(jax.random.key(0))
+    _, _, ro = jax.jit(learner._rollout)(state, jax.random.key(1))
+    flat = flattened(ro)
+    assert flat["mean"].shape == flat["action"].shape and len(flat["mean"]) == TINY.ppo.num_envs * TINY.ppo.rollout
+    assert abs(float(jax.jit(learner._policy_kl)(state.params, flat))) < 1e-6
+    moved = jax.tree.map(lambda x: x + 0.01, state.params)
+    assert float(jax.jit(learner._policy_kl)(moved, flat)) > 1e-4
+
+
 def test_graph_value_critic_trains(tmp_path):
     config = dataclasses.replace(
         TINY, policy=PolicyConfig(kind="nervenet", hidden=8, steps=1), ppo=dataclasses.replace(TINY.ppo, value="graph")
@@ -274,6 +296,8 @@ def test_graph_value_critic_trains(tmp_path):
     assert int(state.update) == 1
     assert all(np.isfinite(x).all() for x in jax.tree.leaves(state.params))
     assert "body" in state.params["value"]["params"]  # the value head is a graph network
+    rows = np.genfromtxt(tmp_path / "graph" / "progress.csv", delimiter=",", names=True, deletechars="")
+    assert 0.0 < float(rows["policy_kl"]) < 1.0  # the update moved the policy
 
 
 def test_default_ppo_run_improves_reward(tmp_path):

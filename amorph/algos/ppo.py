@@ -82,6 +82,8 @@ class Rollout:
     morph_id: jax.Array  # [T, B]
     action: jax.Array  # [T, B, N]
     logp: jax.Array  # [T, B]
+    mean: jax.Array  # [T, B, N] the acting policy's Gaussian (Table 5.1's KL starts from it)
+    log_std: jax.Array  # [T, B, N]
     value: jax.Array  # [T, B]
     reward: jax.Array  # [T, B]
     done: jax.Array  # [T, B]
@@ -95,6 +97,22 @@ def gaussian_logp(action, mean, log_std, mask) -> jax.Array:
     """[B] log-density of per-node Gaussians summed over masked nodes."""
     z = (action - mean) / jnp.exp(log_std)
     per_node = -0.5 * jnp.square(z) - log_std - 0.5 * jnp.log(2 * jnp.pi)
+    return (per_node * mask).sum(-1)
+
+
+def flattened(ro: Rollout, **more: jax.Array) -> dict:
+    """The rollout's fields that the loss reads (and `more` of the same [T, B] shape), as
+    [T * B, ...] samples."""
+    keys = ("obs", "mask", "morph_id", "action", "logp", "mean", "log_std")
+    fields = {k: getattr(ro, k) for k in keys} | more
+    return {k: x.reshape((-1,) + x.shape[2:]) for k, x in fields.items()}
+
+
+def gaussian_kl(mean_p, log_std_p, mean_q, log_std_q, mask) -> jax.Array:
+    """[B] KL(p || q) of per-node Gaussians, summed over masked nodes."""
+    var_ratio = jnp.exp(2 * (log_std_p - log_std_q))
+    gap = jnp.square((mean_p - mean_q) / jnp.exp(log_std_q))
+    per_node = 0.5 * (var_ratio + gap - 1.0) - (log_std_p - log_std_q)
     return (per_node * mask).sum(-1)
 
 
@@ -144,7 +162,7 @@ def ppo_loss(params, policy: Policy, value_fn, batch: dict, config: PPOConfig):
         "policy_loss": policy_loss,
         "value_loss": value_loss,
         "entropy": entropy,
-        "approx_kl": ((ratio - 1) - log_ratio).mean(),
+        "approx_kl": ((ratio - 1) - log_ratio).mean(),  # to the params this minibatch step starts from
         "clip_fraction": (jnp.abs(ratio - 1) > config.clip).mean(),
     }
     return loss, metrics
@@ -157,8 +175,10 @@ class PPO:
     gradients, normaliser statistics and metrics are averaged over `num_devices` devices.
     """
 
-    LOSSES = ("policy_loss", "value_loss", "entropy", "approx_kl", "clip_fraction")  # logged per update
-    SHOWN = ("approx_kl", "clip_fraction")  # on the progress line
+    # logged per update; approx_kl and clip_fraction are means over the update's minibatch steps,
+    # policy_kl is the whole update's move (thesis Table 5.1, figure 5.11)
+    LOSSES = ("policy_loss", "value_loss", "entropy", "approx_kl", "policy_kl", "clip_fraction")
+    SHOWN = ("policy_kl", "clip_fraction")  # on the progress line
 
     def __init__(
         self,
@@ -235,6 +255,8 @@ class PPO:
                 morph_id=obs.morph_id,
                 action=action,
                 logp=logp,
+                mean=extras["mean"],
+                log_std=extras["log_std"],
                 value=value,
                 reward=nxt.reward,
                 done=nxt.done,
@@ -249,6 +271,21 @@ class PPO:
         (env_state, normalizer), rollout = jax.lax.scan(one_step, (state.env_state, state.normalizer), keys)
         return env_state, normalizer, rollout
 
+    def _policy_kl(self, params, flat: dict) -> jax.Array:
+        """KL from the policy that collected the batch to `params`, mean over the batch's samples
+        (thesis Table 5.1), computed a minibatch at a time."""
+        c = self.config
+
+        def chunk(batch):
+            obs = GraphObs(batch["obs"], batch["mask"], batch["morph_id"])
+            mean, log_std, _ = self.policy.apply(params["policy"], obs)
+            amask = action_mask(self.policy.spec, obs)
+            return gaussian_kl(batch["mean"], batch["log_std"], mean, log_std, amask).mean()
+
+        keys = ("obs", "mask", "morph_id", "mean", "log_std")
+        batches = {k: flat[k].reshape((c.minibatches, -1) + flat[k].shape[1:]) for k in keys}
+        return jax.lax.map(chunk, batches).mean()
+
     def update(self, state: TrainState) -> tuple[TrainState, dict]:
         """One PPO update; metrics hold losses, KL, clipped fraction and per-morphology returns."""
         c = self.config
@@ -257,16 +294,7 @@ class PPO:
         last_obs = normalizer(env_state.obs.nodes, env_state.obs.mask, c.obs_clip)
         last_value = self.value_fn(state.params["value"], env_state.obs.replace(nodes=last_obs))
         adv, ret = compute_gae(ro.reward, ro.value, ro.done, ro.truncation, ro.final_value, last_value, c.gamma, c.lam)
-        flat = {
-            "obs": ro.obs,
-            "mask": ro.mask,
-            "morph_id": ro.morph_id,
-            "action": ro.action,
-            "logp": ro.logp,
-            "advantage": adv,
-            "return": ret,
-        }
-        flat = jax.tree.map(lambda x: x.reshape((-1,) + x.shape[2:]), flat)
+        flat = flattened(ro, advantage=adv, **{"return": ret})
         adv_mean = pmean(flat["advantage"].mean(), self.axis_name)
         adv_var = pmean(jnp.square(flat["advantage"] - adv_mean).mean(), self.axis_name)
         flat["advantage"] = (flat["advantage"] - adv_mean) / (jnp.sqrt(adv_var) + 1e-8)
@@ -288,7 +316,9 @@ class PPO:
         (params, opt_state), metrics = jax.lax.scan(
             epoch, (state.params, state.opt_state), jax.random.split(k_perm, c.epochs)
         )
-        metrics = pmean(jax.tree.map(jnp.mean, metrics), self.axis_name)
+        metrics = jax.tree.map(jnp.mean, metrics)
+        metrics["policy_kl"] = self._policy_kl(params, flat)
+        metrics = pmean(metrics, self.axis_name)
         metrics.update(episode_metrics(self.env, ro.done, ro.final_return, ro.final_length, ro.reward, self.axis_name))
         new_state = TrainState(
             params,
