@@ -399,6 +399,7 @@ CPU_BATCH_JOBS = (  # the columns' order
     "snowflake-c6-b2048",
     "nervenet-c6-b2048",
     "snowflake-c6-b512",
+    "nervenet-c6-b512",
 )
 
 
