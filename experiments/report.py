@@ -421,7 +421,7 @@ def cpu_setting(command: str) -> tuple[str, int]:
 def cpu_batch(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[str]:
     """The batch question of the section above on centipede_6, where a 2-core CPU can run it: the
     thesis's 2,048 steps per update against the GPU jobs' 32,768, the three policies at 2,048, and
-    Snowflake at appendix A.2's 512 for this size (one seed per setting)."""
+    Snowflake (appendix A.2's batch for this size) and NerveNet at 512 (one seed per setting)."""
     settings = {j: cpu_setting(j.meta["command"]) for j in cpu_jobs(results)}
     jobs = {label: j for j, (label, _) in settings.items()}
     if not jobs:
@@ -430,7 +430,8 @@ def cpu_batch(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[st
         "### Steps per update and policies on centipede_6 (2-core CPU, one seed per setting)",
         "",
         "The same question on a robot small enough for the development CPU, run with train.py (commands",
-        "below; minibatches of 256, 10 epochs, the learning rate decays linearly to 0 at the planned steps).",
+        "below; minibatches of 256, of 64 at 512 steps per update; 10 epochs; the learning rate decays linearly",
+        "to 0 at the planned steps).",
         "",
     ]
     rows = [

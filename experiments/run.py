@@ -170,6 +170,12 @@ def command(job: Job, run_dir: pathlib.Path, total_steps: int, scale: str) -> li
     return cmd + ["--checkpoint_every", str(job.checkpoint_every), "--run-dir", str(run_dir)]
 
 
+def shown(cmd: list[str]) -> str:
+    """A command from `command` as a user types it: `python` for this interpreter, quoted as a shell
+    reads it (an empty --policy.frozen too)."""
+    return shlex.join(["python", *cmd[1:]])
+
+
 def resumable(job: Job, run_dir: pathlib.Path, total_steps: int, scale: str) -> bool:
     """Whether `run_dir` holds a checkpoint or portable export of every seed of exactly this job's
     configuration (a run stopped by the budget: on this machine, or its folder carried from
@@ -294,7 +300,7 @@ def run_job(exp: str, job: Job, args) -> dict:
     meta = {
         "experiment": exp,
         "job": job.name,
-        "command": shlex.join(["python", *planned[1:]]),  # as a shell reads it (an empty --policy.frozen too)
+        "command": shown(planned),
         "resumed": resumed,
         "resumes": resumes,  # how each resume of this job continued
         "calls": calls,  # every invocation that trained this job: date, card, wall time, steps reached
@@ -482,8 +488,7 @@ def main(argv=None) -> int:
         for exp in chosen:
             for job in EXPERIMENTS[exp]:
                 run_dir = pathlib.Path("experiments/runs/full") / exp / job.name
-                planned = command(job, run_dir, job.total_steps, "full")
-                print(f"{exp}/{job.name}: {shlex.join(['python', *planned[1:]])}")
+                print(f"{exp}/{job.name}: {shown(command(job, run_dir, job.total_steps, 'full'))}")
         return 0
     args.deadline = time.time() + args.budget_s
     os.environ.setdefault("PYTHONUNBUFFERED", "1")
