@@ -22,7 +22,7 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "experiments"))
 
-from run import CENTIPEDES, EXPERIMENTS, PORTABLE, PORTABLE_LEAN, PORTABLE_TD3  # noqa: E402
+from run import CENTIPEDES, EXPERIMENTS, FROZEN, PORTABLE, PORTABLE_LEAN, PORTABLE_TD3  # noqa: E402
 
 from plot import group_curve, read_csv  # noqa: E402
 
@@ -418,6 +418,14 @@ def cpu_setting(command: str) -> tuple[str, int]:
     return f"{KINDS.get(kind, kind)}, {envs:,} envs x {rollout} steps", envs * rollout
 
 
+def _planned_row(jobs: dict[str, Job]) -> str:
+    return (
+        "| planned steps (learning rate 0 there) | "
+        + " | ".join(f"{j.meta['planned_steps']:,}" for j in jobs.values())
+        + " |"
+    )
+
+
 def cpu_batch(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[str]:
     """The batch question of the section above on centipede_6, where a 2-core CPU can run it: the
     thesis's 2,048 steps per update against the GPU jobs' 32,768, the three policies at 2,048, and
@@ -436,17 +444,51 @@ def cpu_batch(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[st
     ]
     rows = [
         "| steps per update | " + " | ".join(f"{steps:,}" for _, steps in settings.values()) + " |",
-        "| planned steps (learning rate 0 there) | "
-        + " | ".join(f"{j.meta['planned_steps']:,}" for j in jobs.values())
-        + " |",
+        _planned_row(jobs),
     ]
     return lines + _compared(jobs, rows, 16, "cpu_batch_c6", "centipede_6", figures, rel)
 
 
-def cpu_jobs(results: pathlib.Path) -> list[Job]:
-    """The CPU_BATCH jobs that have results, in CPU_BATCH_JOBS's order."""
-    folder = results / CPU_BATCH
-    return [Job(folder / name) for name in CPU_BATCH_JOBS if (folder / name / "meta.json").exists()]
+def cpu_jobs(results: pathlib.Path, experiment: str = CPU_BATCH, names=CPU_BATCH_JOBS) -> list[Job]:
+    """The CPU runs of `experiment` that have results, in the order of `names`."""
+    folder = results / experiment
+    return [Job(folder / name) for name in names if (folder / name / "meta.json").exists()]
+
+
+CPU_FROZEN = "cpu-frozen-c6"  # results/CPU_FROZEN/JOB: figure 5.6's jobs with train.py on the development CPU
+CPU_FROZEN_JOBS = tuple(FROZEN)  # train-all, train-encoder, ...: run.py's ch5-frozen jobs, one seed each
+
+
+def frozen_groups(command: str) -> str:
+    """The groups a frozen-set run's command freezes, as the table shows them ('none' for '')."""
+    args = shlex.split(command)
+    if "--policy.frozen" not in args[:-1]:
+        raise ValueError(f"the frozen-set run's command sets no --policy.frozen: {command}")
+    return args[args.index("--policy.frozen") + 1].replace(",", ", ") or "none"
+
+
+def cpu_frozen(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[str]:
+    """Figure 5.6 where the 2-core CPU can run it: run.py's ch5-frozen jobs (Snowflake on
+    centipede_6, 256 steps per update) with one seed each, compared at their common steps."""
+    jobs = {j.folder.name: j for j in cpu_jobs(results, CPU_FROZEN, CPU_FROZEN_JOBS)}
+    if not jobs:
+        return []
+    lines = [
+        "### Frozen-set ablation on centipede_6 (2-core CPU, one seed per setting)",
+        "",
+        "Figure 5.6's jobs as `experiments/run.py --list ch5-frozen` prints them, with one seed (commands",
+        "below): Snowflake, 32 environments x 8 steps per update in minibatches of 32, 10 epochs, the",
+        "learning rate decaying linearly to 0 at the planned steps. Thesis: training only the updater is",
+        "best, and every single group beats training the whole GNN.",
+        "",
+    ]
+    rows = [
+        "| frozen (initial values kept) | "
+        + " | ".join(frozen_groups(j.meta["command"]) for j in jobs.values())
+        + " |",
+        _planned_row(jobs),
+    ]
+    return lines + _compared(jobs, rows, 16, "cpu_frozen_c6", "centipede_6", figures, rel)
 
 
 def report(results: pathlib.Path, out: pathlib.Path) -> str:
@@ -469,11 +511,13 @@ def report(results: pathlib.Path, out: pathlib.Path) -> str:
         *minibatch(jobs, figures, rel),
         *cpu_batch(results, figures, rel),
         *frozen(jobs["ch5-frozen"], figures, rel),
+        *cpu_frozen(results, figures, rel),
         *chapter6(jobs["ch6-walker"], jobs["ch6-topology"], figures, rel),
         "## Commands",
         "",
     ]
-    for job in [*(j for exp in jobs.values() for j in exp.values()), *cpu_jobs(results)]:
+    cpu = [*cpu_jobs(results), *cpu_jobs(results, CPU_FROZEN, CPU_FROZEN_JOBS)]
+    for job in [*(j for exp in jobs.values() for j in exp.values()), *cpu]:
         lines.append(f"- `{job.meta['command']}` ({job.meta['device']}, {job.meta['train_wall_s']:.0f} s)")
     if not any(jobs.values()):
         lines.append("None yet: `python experiments/run.py --list` prints every job's command.")

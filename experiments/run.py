@@ -105,7 +105,7 @@ def _centipede(
 
 
 _TRANSFER_EVAL = (Eval("transfer", ("--morphologies", ",".join(f"centipede_{n}" for n in TRANSFER))),)
-_FROZEN = {  # figure 5.6: train one group, freeze the rest (the snowflake preset trains the updater and type embedding)
+FROZEN = {  # figure 5.6: train one group, freeze the rest (the snowflake preset trains the updater and type embedding)
     "train-all": "",
     "train-encoder": "embedding,messages,updater,decoder",
     "train-messages": "encoder,embedding,updater,decoder",
@@ -152,7 +152,7 @@ EXPERIMENTS: dict[str, tuple[Job, ...]] = {
         dataclasses.replace(
             _FROZEN_BASE, name=f"centipede_6-{name}", args=_FROZEN_BASE.args + ("--policy.frozen", groups)
         )
-        for name, groups in _FROZEN.items()
+        for name, groups in FROZEN.items()
     ),
     # figure 6.4 and table 6.1
     "ch6-walker": (_walker("transformer", evals=_ZERO_SHOT), _walker("smp", evals=_ZERO_SHOT)),

@@ -135,6 +135,33 @@ def test_report_compares_the_cpu_batch_runs_at_their_common_steps(tmp_path):
     assert (tmp_path / "docs" / "media" / "results" / "cpu_batch_c6_entropy.png").stat().st_size > 0
 
 
+def test_report_compares_the_cpu_frozen_set_runs(tmp_path):
+    results = tmp_path / "results"
+    cpu = results / report.CPU_FROZEN
+    listed = {
+        j.name.removeprefix("centipede_6-"): run.shown(run.command(j, "d", 1000, "full"))
+        for j in run.EXPERIMENTS["ch5-frozen"]
+    }
+    _job(
+        cpu / "train-updater",
+        "partial",
+        [[(s, s / 10, 0.01) for s in range(256, 2560, 256)]],
+        command=listed["train-updater"],
+    )
+    _job(
+        cpu / "train-all", "partial", [[(s, -s / 10, 0.02) for s in range(256, 1536, 256)]], command=listed["train-all"]
+    )
+    text = report.report(results, tmp_path / "docs" / "results.md")
+    # columns in run.py's order (train-all first), compared at the shorter run's last update, 1,280
+    assert "| | train-all | train-updater |" in text
+    assert "| frozen (initial values kept) | none | encoder, embedding, messages, decoder |" in text
+    assert "All at 1,280 env steps per seed" in text and "| episode return | -128.0 | 128.0 |" in text
+    assert f"- `{listed['train-all']}` (test, 1 s)" in text
+    with pytest.raises(ValueError, match="sets no --policy.frozen"):
+        report.frozen_groups("python train.py --preset snowflake-centipede20")
+    assert (tmp_path / "docs" / "media" / "results" / "cpu_frozen_c6_return.png").stat().st_size > 0
+
+
 def test_report_before_any_job_shows_the_thesis_columns(tmp_path):
     stale = tmp_path / "docs" / "media" / "results" / "fig5_7_c20.png"  # of a job since renamed
     stale.parent.mkdir(parents=True)
