@@ -316,13 +316,14 @@ def chapter6(walker: dict[str, Job], topology: dict[str, Job], figures: pathlib.
     return lines + [""]
 
 
-def _value_at(job: Job, metric: str, steps: int) -> float:
-    """Mean over seeds of `metric` at the last update at or before `steps` env steps."""
+def _value_at(job: Job, metric: str, steps: int, window: float = 0.0) -> float:
+    """Mean over seeds of `metric` at the last update at or before `steps` env steps; with `window`,
+    of each seed's mean over its updates in the last `window` fraction of those steps."""
     values = []
     for x, y in job.curves(metric):
-        upto = np.flatnonzero(x <= steps)
+        upto = np.flatnonzero((x <= steps) & (x >= (1 - window) * steps))
         if len(upto):
-            values.append(float(y[upto[-1]]))
+            values.append(float(np.mean(y[upto])) if window else float(y[upto[-1]]))
     return float(np.mean(values)) if values else float("nan")
 
 
@@ -335,25 +336,32 @@ COMPARED_METRICS = {  # progress.csv column: (row label, format)
     "approx_kl": ("approx. KL per minibatch step, mean over the update", "{:.4f}"),
     "clip_fraction": ("clipped fraction", "{:.3f}"),
 }
+WINDOW = 0.1  # the window rows: each seed's mean over its updates in the last 10% of the common steps
+WINDOWED_METRICS = ("mean_return", "policy_kl", "clip_fraction")
 
 
 def _compared(
     jobs: dict[str, Job], rows: list[str], actions: int, name: str, morphology: str, figures: pathlib.Path, rel: str
 ) -> list[str]:
     """One table of jobs side by side: `rows` (the settings), then COMPARED_METRICS at the env steps
-    every job has reached (mean over seeds), then each job's status; and the curves of return,
+    every job has reached (mean over seeds) and WINDOWED_METRICS over the last WINDOW of those steps,
+    then each job's status; and the curves of return,
     reward per step and length as figures NAME_return.png, ... A Gaussian policy over `actions`
     actions has entropy actions * (1 + log 2 pi) / 2 at log-std 0."""
     common = min(j.meta["env_steps"] for j in jobs.values())
     initial = actions * 0.5 * (1 + np.log(2 * np.pi))
     lines = [f"All at {common:,} env steps per seed (mean over seeds).", ""]
     lines += ["| | " + " | ".join(jobs) + " |", "|---|" + "---|" * len(jobs), *rows]
-    for metric, (label, fmt) in COMPARED_METRICS.items():
-        values = [_value_at(j, metric, common) for j in jobs.values()]
+    shown = [(m, 0.0, label.format(initial=initial), fmt) for m, (label, fmt) in COMPARED_METRICS.items()]
+    for metric in WINDOWED_METRICS:
+        label, fmt = COMPARED_METRICS[metric]
+        shown.append((metric, WINDOW, f"{label.split(' (')[0]}, mean of the last {WINDOW:.0%} of the steps", fmt))
+    for metric, window, label, fmt in shown:
+        values = [_value_at(j, metric, common, window) for j in jobs.values()]
         if not np.isfinite(values).any():
             continue  # a metric none of these runs logged
         cells = " | ".join(fmt.format(v) if np.isfinite(v) else "—" for v in values)
-        lines.append(f"| {label.format(initial=initial)} | {cells} |")
+        lines.append(f"| {label} | {cells} |")
     lines.append(
         "| status | " + " | ".join(f"{j.meta['status']}, {j.meta['env_steps']:,} steps" for j in jobs.values()) + " |"
     )

@@ -145,7 +145,7 @@ def test_report_compares_the_cpu_frozen_set_runs(tmp_path):
     _job(
         cpu / "train-updater",
         "partial",
-        [[(s, s / 10, 0.01) for s in range(256, 2560, 256)]],
+        [[(s, s / 10, 0.01) for s in range(128, 2560, 128)]],
         command=listed["train-updater"],
     )
     _job(
@@ -156,6 +156,9 @@ def test_report_compares_the_cpu_frozen_set_runs(tmp_path):
     assert "| | train-all | train-updater |" in text
     assert "| frozen (initial values kept) | none | encoder, embedding, messages, decoder |" in text
     assert "All at 1,280 env steps per seed" in text and "| episode return | -128.0 | 128.0 |" in text
+    # the last 10% of 1,280 steps, 1,152-1,280: train-updater's rows at 1,152 and 1,280, train-all's at 1,280
+    assert "| episode return, mean of the last 10% of the steps | -128.0 | 121.6 |" in text
+    assert "| clipped fraction, mean of the last 10% of the steps | 0.020 | 0.010 |" in text
     assert f"- `{listed['train-all']}` (test, 1 s)" in text
     with pytest.raises(ValueError, match="sets no --policy.frozen"):
         report.frozen_groups("python train.py --preset snowflake-centipede20")
