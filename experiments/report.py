@@ -321,7 +321,7 @@ def _value_at(job: Job, metric: str, steps: int, window: float = 0.0) -> float:
     of each seed's mean over its updates in the last `window` fraction of those steps."""
     values = []
     for x, y in job.curves(metric):
-        upto = np.flatnonzero((x <= steps) & (x >= (1 - window) * steps))
+        upto = np.flatnonzero((x <= steps) & ((x >= (1 - window) * steps) | (window == 0)))
         if len(upto):
             values.append(float(np.mean(y[upto])) if window else float(y[upto[-1]]))
     return float(np.mean(values)) if values else float("nan")

@@ -145,7 +145,7 @@ def test_report_compares_the_cpu_frozen_set_runs(tmp_path):
     _job(
         cpu / "train-updater",
         "partial",
-        [[(s, s / 10, 0.01) for s in range(128, 2560, 128)]],
+        [[(s, s / 10 if s != 1280 else np.nan, 0.01 if s < 1200 else 0.03) for s in range(128, 2560, 128)]],
         command=listed["train-updater"],
     )
     _job(
@@ -155,10 +155,14 @@ def test_report_compares_the_cpu_frozen_set_runs(tmp_path):
     # columns in run.py's order (train-all first), compared at the shorter run's last update, 1,280
     assert "| | train-all | train-updater |" in text
     assert "| frozen (initial values kept) | none | encoder, embedding, messages, decoder |" in text
-    assert "All at 1,280 env steps per seed" in text and "| episode return | -128.0 | 128.0 |" in text
-    # the last 10% of 1,280 steps, 1,152-1,280: train-updater's rows at 1,152 and 1,280, train-all's at 1,280
-    assert "| episode return, mean of the last 10% of the steps | -128.0 | 121.6 |" in text
-    assert "| clipped fraction, mean of the last 10% of the steps | 0.020 | 0.010 |" in text
+    # no train-updater episode ended in the update at 1,280 (return NaN): the row shows its last
+    # return before, at 1,152, which is also the only one in the last 10% of the steps (1,152-1,280)
+    assert "All at 1,280 env steps per seed" in text and "| episode return | -128.0 | 115.2 |" in text
+    assert "| episode return, mean of the last 10% of the steps | -128.0 | 115.2 |" in text
+    assert "| episode length (control steps) | 10.0 | 10.0 |" in text
+    # clipped fraction at 1,280 and over 1,152 (0.01) and 1,280 (0.03)
+    assert "| clipped fraction | 0.020 | 0.030 |" in text
+    assert "| clipped fraction, mean of the last 10% of the steps | 0.020 | 0.020 |" in text
     assert f"- `{listed['train-all']}` (test, 1 s)" in text
     with pytest.raises(ValueError, match="sets no --policy.frozen"):
         report.frozen_groups("python train.py --preset snowflake-centipede20")
