@@ -123,15 +123,29 @@ def _eval_cell(row: dict, partial: bool) -> str:
     return text + (" *partial*" if partial else "")
 
 
-def _plot_curves(groups: dict[str, Job], metric: str, title: str, path: pathlib.Path, ylabel: str):
+def moving_mean(y: np.ndarray, fraction: float) -> np.ndarray:
+    """Each value's mean with the ones before it, over a window of `fraction` of the values (at least
+    one; fewer at the start)."""
+    window = max(1, round(fraction * len(y)))
+    total = np.cumsum(np.concatenate([[0.0], y]))
+    ends = np.arange(1, len(y) + 1)
+    starts = np.maximum(0, ends - window)
+    return (total[ends] - total[starts]) / (ends - starts)
+
+
+def _plot_curves(groups: dict[str, Job], metric: str, title: str, path: pathlib.Path, ylabel: str, smooth: float = 0.0):
+    """Mean over seeds (band: standard error) of `metric` per job; with `smooth`, each seed's curve
+    is first a moving mean over that fraction of its updates (the title says so)."""
     import matplotlib  # noqa: PLC0415
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt  # noqa: PLC0415
 
     fig, ax = plt.subplots(figsize=(5, 3.4))
+    if smooth:
+        title += f"\n(moving mean over {smooth:.0%} of the updates)"
     for label, job in groups.items():
-        curves = job.curves(metric)
+        curves = [(x, moving_mean(y, smooth)) for x, y in job.curves(metric)] if smooth else job.curves(metric)
         if not curves:
             continue
         steps, mean, se = group_curve(curves)
@@ -338,6 +352,7 @@ COMPARED_METRICS = {  # progress.csv column: (row label, format)
 }
 WINDOW = 0.1  # the window rows: each seed's mean over its updates in the last 10% of the common steps
 WINDOWED_METRICS = ("mean_return", "policy_kl", "clip_fraction")
+SMOOTH = 0.05  # the compared tables' figures: moving mean over 5% of each run's updates
 
 
 def _compared(
@@ -368,7 +383,7 @@ def _compared(
     plotted = {"mean_return": "return", "step_reward": "reward", "mean_length": "length", "entropy": "entropy"}
     for metric, short in plotted.items():
         label = COMPARED_METRICS[metric][0].split(" (")[0]
-        _plot_curves(jobs, metric, f"{morphology}, {label}", figures / f"{name}_{short}.png", short)
+        _plot_curves(jobs, metric, f"{morphology}, {label}", figures / f"{name}_{short}.png", short, SMOOTH)
     lines += ["", " ".join(f"![{n}]({rel}/{name}_{n}.png)" for n in plotted.values()), ""]
     return lines
 

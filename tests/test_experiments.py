@@ -393,3 +393,10 @@ def test_an_eval_cell_shows_the_episode_length_where_the_table_has_it():
     row = {"morphology": "walker_3_main", "mean_return": 188.1, "standard_error": 9.7}
     assert report._eval_cell(row, partial=False) == "188 (10)"  # a table from before lengths were kept
     assert report._eval_cell({**row, "mean_length": 117.4}, partial=True) == "188 (10), 117 steps *partial*"
+
+
+def test_moving_mean_by_hand():
+    # window 2 of 4 values; the first value has only itself before it
+    np.testing.assert_allclose(report.moving_mean(np.array([1.0, 2.0, 3.0, 4.0]), 0.5), [1.0, 1.5, 2.5, 3.5])
+    # under one value's worth: the curve as it is
+    np.testing.assert_allclose(report.moving_mean(np.array([5.0, -1.0]), 0.05), [5.0, -1.0])
