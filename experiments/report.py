@@ -335,7 +335,8 @@ def _value_at(job: Job, metric: str, steps: int, window: float = 0.0) -> float:
     of each seed's mean over its updates in the last `window` fraction of those steps."""
     values = []
     for x, y in job.curves(metric):
-        upto = np.flatnonzero((x <= steps) & ((x >= (1 - window) * steps) | (window == 0)))
+        start = (1 - window) * steps if window else -np.inf
+        upto = np.flatnonzero((x >= start) & (x <= steps))
         if len(upto):
             values.append(float(np.mean(y[upto])) if window else float(y[upto[-1]]))
     return float(np.mean(values)) if values else float("nan")
@@ -360,9 +361,9 @@ def _compared(
 ) -> list[str]:
     """One table of jobs side by side: `rows` (the settings), then COMPARED_METRICS at the env steps
     every job has reached (mean over seeds) and WINDOWED_METRICS over the last WINDOW of those steps,
-    then each job's status; and the curves of return,
-    reward per step and length as figures NAME_return.png, ... A Gaussian policy over `actions`
-    actions has entropy actions * (1 + log 2 pi) / 2 at log-std 0."""
+    then each job's status; and the curves of return, reward per step, length and entropy as figures
+    NAME_return.png, ... (moving means, SMOOTH). A Gaussian policy over `actions` actions has entropy
+    actions * (1 + log 2 pi) / 2 at log-std 0."""
     common = min(j.meta["env_steps"] for j in jobs.values())
     initial = actions * 0.5 * (1 + np.log(2 * np.pi))
     lines = [f"All at {common:,} env steps per seed (mean over seeds).", ""]
