@@ -58,12 +58,16 @@ class Job:
         curves = [read_csv(c, metric) for c in self.csvs if metric in _columns(c)]
         return [c for c in curves if len(c[0])]
 
-    def final(self, metric: str, fraction: float = 0.1) -> tuple[float, float, int]:
-        """Mean over seeds of each seed's mean over its last `fraction` of updates; s.e. over seeds."""
+    def final(self, metric: str, fraction: float = 0.1, upto: int | None = None) -> tuple[float, float, int]:
+        """Mean over seeds of each seed's mean over its last `fraction` of updates (with `upto`, of
+        the first `upto` env steps instead: the updates from (1 - fraction) x upto to upto); s.e.
+        over seeds."""
         per_seed = []
         for steps, y in self.curves(metric):
-            last = steps >= steps[-1] - fraction * steps[-1]
-            per_seed.append(float(np.mean(y[last])))
+            end = steps[-1] if upto is None else upto
+            last = (steps >= end - fraction * end) & (steps <= end)
+            if last.any():
+                per_seed.append(float(np.mean(y[last])))
         if not per_seed:
             return float("nan"), float("nan"), 0
         se = float(np.std(per_seed, ddof=1) / np.sqrt(len(per_seed))) if len(per_seed) > 1 else float("nan")
@@ -330,15 +334,13 @@ def chapter6(walker: dict[str, Job], topology: dict[str, Job], figures: pathlib.
     return lines + [""]
 
 
-def _value_at(job: Job, metric: str, steps: int, window: float = 0.0) -> float:
-    """Mean over seeds of `metric` at the last update at or before `steps` env steps; with `window`,
-    of each seed's mean over its updates in the last `window` fraction of those steps."""
+def _value_at(job: Job, metric: str, steps: int) -> float:
+    """Mean over seeds of `metric` at the last update at or before `steps` env steps."""
     values = []
     for x, y in job.curves(metric):
-        start = (1 - window) * steps if window else -np.inf
-        upto = np.flatnonzero((x >= start) & (x <= steps))
+        upto = np.flatnonzero(x <= steps)
         if len(upto):
-            values.append(float(np.mean(y[upto])) if window else float(y[upto[-1]]))
+            values.append(float(y[upto[-1]]))
     return float(np.mean(values)) if values else float("nan")
 
 
@@ -373,7 +375,7 @@ def _compared(
         label, fmt = COMPARED_METRICS[metric]
         shown.append((metric, WINDOW, f"{label.split(' (')[0]}, mean of the last {WINDOW:.0%} of the steps", fmt))
     for metric, window, label, fmt in shown:
-        values = [_value_at(j, metric, common, window) for j in jobs.values()]
+        values = [j.final(metric, window, common)[0] if window else _value_at(j, metric, common) for j in jobs.values()]
         if not np.isfinite(values).any():
             continue  # a metric none of these runs logged
         cells = " | ".join(fmt.format(v) if np.isfinite(v) else "—" for v in values)
