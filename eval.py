@@ -154,7 +154,7 @@ def _compiled(calls):
     return [_PROGRAMS[key(*call)] for call in calls]
 
 
-def main(argv=None) -> int:
+def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("runs", nargs="+", help="run folders written by train.py (several: seeds)")
     p.add_argument("--morphologies", default=None, help="comma-separated names")
@@ -169,13 +169,24 @@ def main(argv=None) -> int:
     p.add_argument("--video", default=None, metavar="FILE", help="render a rollout of each morphology (.mp4, .gif)")
     p.add_argument("--attention", default=None, metavar="FILE", help="attention maps of a transformer policy (.png)")
     p.add_argument("--video-steps", type=int, default=300, help="control steps rendered per morphology")
-    args = p.parse_args(argv)
-    amorph.xla_flags.use_compilation_cache()  # the seeds' rollouts are one program: compiled once
+    return p
+
+
+def targets_of(args: argparse.Namespace) -> list[str]:
+    """What the command line names to evaluate: XML paths, then morphologies, then a benchmark's split."""
     targets = list(args.xml)
     if args.morphologies:
         targets += [n for n in args.morphologies.split(",") if n]
     if args.benchmark:
         targets += morphologies.resolve([args.benchmark], args.split)
+    return targets
+
+
+def main(argv=None) -> int:
+    p = parser()
+    args = p.parse_args(argv)
+    amorph.xla_flags.use_compilation_cache()  # the seeds' rollouts are one program: compiled once
+    targets = targets_of(args)
     if not targets:
         p.error("name what to evaluate: --morphologies, --benchmark or --xml")
     if args.episodes < 1:

@@ -123,6 +123,8 @@ def _walker(kind: str, topology: str | None = None, evals=()) -> Job:
         args += ("--policy.kind", "nervenet")
     if topology:
         args += ("--policy.topology", topology)
+    if kind == "smp" and topology == "star":  # walker_7_main's 7 nodes hang from its torso: 6 children
+        args += ("--policy.max_children", "6")
     name = {"transformer": "amorpheus", "smp": "smp", "nervenet": "nervenet"}[kind] + (
         f"-{topology}" if topology else ""
     )
@@ -156,10 +158,9 @@ EXPERIMENTS: dict[str, tuple[Job, ...]] = {
     ),
     # figure 6.4 and table 6.1
     "ch6-walker": (_walker("transformer", evals=_ZERO_SHOT), _walker("smp", evals=_ZERO_SHOT)),
-    # figure 6.1
-    "ch6-topology": tuple(
-        _walker(kind, topology) for kind in ("smp", "nervenet") for topology in ("morphology", "star", "line", "full")
-    ),
+    # figure 6.1: SMP passes messages along a tree, so it has no fully connected variant (6.1a-b); NerveNet has (6.1c)
+    "ch6-topology": tuple(_walker("smp", topology) for topology in ("morphology", "star", "line"))
+    + tuple(_walker("nervenet", topology) for topology in ("morphology", "star", "line", "full")),
 }
 
 

@@ -13,7 +13,11 @@ import numpy as np
 import pytest
 from flax import serialization
 
+import envs
+import eval as evaluate
+import morphologies
 from amorph import config as config_lib
+from amorph.models import GraphSpec, make_policy
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "experiments"))
@@ -31,6 +35,29 @@ def test_every_job_is_a_valid_config(exp, tmp_path):
             config = config_lib.from_args(args)
             assert config.algo == job.algo and config.seeds == run.SEEDS
             assert config.physics == "fast"
+
+
+@pytest.mark.parametrize("exp", list(run.EXPERIMENTS))
+def test_every_jobs_policy_builds_on_its_robots(exp):
+    """The policy's host-side graph (SMP's children too) on the robots it trains on and is evaluated
+    on: a job that could not start is caught here, not on the GPU."""
+    for job in run.EXPERIMENTS[exp]:
+        argv = run.command(job, "d", job.total_steps, "full")[2:]
+        config = config_lib.from_args(config_lib.parser("x").parse_args(argv))
+        robot_sets = [morphologies.resolve(config.morphologies, config.split)]  # trained on together
+        for ev in job.evals:  # eval.py builds the policy on each robot alone
+            robot_sets += [[name] for name in evaluate.targets_of(evaluate.parser().parse_args(["d", *ev.args]))]
+        for names in robot_sets:
+            morphs = [envs.load(name) for name in names]
+            spec = GraphSpec.from_morphologies(morphs, config.policy.topology, max(m.num_nodes for m in morphs), 8)
+            make_policy(config.policy, spec)
+
+
+def test_chapter6_topology_jobs_are_figure_6_1s():
+    jobs = {job.name: job for job in run.EXPERIMENTS["ch6-topology"]}
+    assert set(jobs) == {f"smp-{t}" for t in ("morphology", "star", "line")} | {
+        f"nervenet-{t}" for t in ("morphology", "star", "line", "full")
+    }
 
 
 def test_chapter5_jobs_take_the_thesis_batch_of_each_policy_and_size(capsys):

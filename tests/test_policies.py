@@ -179,8 +179,17 @@ def test_smp_errors_on_non_tree_and_too_many_children():
     with pytest.raises(ValueError, match="not one"):
         make_policy(PolicyConfig(kind="smp"), spec)
     spec, _ = _batch(["walker_7_main"], 7, "star")
-    with pytest.raises(ValueError, match="has 6 children; this SMP model was built for at most 3"):
+    with pytest.raises(ValueError, match="walker_7_main: node 0 has 6 children under topology 'star'; this SMP model"):
         make_policy(PolicyConfig(kind="smp", max_children=3), spec)
+    make_policy(PolicyConfig(kind="smp", max_children=6), spec)  # a star of 7 nodes needs 6
+
+
+def test_policy_config_names_a_bad_topology():
+    with pytest.raises(ValueError, match="policy.topology must be one of .*got 'ring'"):
+        PolicyConfig(kind="nervenet", topology="ring")
+    with pytest.raises(ValueError, match="policy.topology 'full': SMP passes messages along a tree"):
+        PolicyConfig(kind="smp", topology="full")
+    PolicyConfig(kind="nervenet", topology="full")  # a GNN takes any graph
 
 
 def test_transformer_attention_respects_padding_and_topology():

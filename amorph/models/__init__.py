@@ -23,6 +23,7 @@ import optax
 from flax import linen as nn
 from flax import traverse_util
 
+from amorph.graph import TOPOLOGIES
 from amorph.models.common import MLP, NUM_NODE_TYPES, GraphSpec, masked_mean
 from amorph.models.nervenet import NerveNet
 from amorph.models.smp import SMP
@@ -30,6 +31,7 @@ from amorph.models.transformer import Transformer
 
 KINDS = ("mlp", "nervenet", "snowflake", "transformer", "smp")
 GROUPS = ("encoder", "embedding", "messages", "updater", "decoder")
+_TREES = ("morphology", "star", "line")  # the topologies amorph.graph.tree_parents makes a tree of
 
 __all__ = [
     "KINDS",
@@ -64,6 +66,13 @@ class PolicyConfig:
             raise ValueError(f"policy.frozen has unknown groups {sorted(unknown)}; known: {', '.join(GROUPS)}")
         if self.steps < 1 or self.hidden < 2 or self.max_children < 1:
             raise ValueError("policy.steps, policy.hidden and policy.max_children must be positive")
+        if self.topology not in TOPOLOGIES:
+            raise ValueError(f"policy.topology must be one of {', '.join(TOPOLOGIES)}, got {self.topology!r}")
+        if self.kind == "smp" and self.topology not in _TREES:
+            raise ValueError(
+                f"policy.topology {self.topology!r}: SMP passes messages along a tree; "
+                f"choose one of {', '.join(_TREES)}"
+            )
 
     @property
     def squashed(self) -> bool:

@@ -29,6 +29,7 @@ class GraphSpec:
     parents: np.ndarray | None  # [K, N] int32 tree parents (-1 root/padding), tree topologies only
     feature_size: int
     topology: str
+    names: tuple[str, ...] = ()  # the morphologies' names, for errors
 
     @classmethod
     def from_env(cls, env, topology: str = "morphology") -> GraphSpec:
@@ -37,7 +38,8 @@ class GraphSpec:
     @classmethod
     def from_morphologies(cls, morphs, topology: str, max_nodes: int, feature_size: int) -> GraphSpec:
         g = graph.padded(morphs, topology, max_nodes)
-        return cls(g["adjacency"], g["node_types"], g["mask"], g["parents"], feature_size, topology)
+        names = tuple(m.name for m in morphs)
+        return cls(g["adjacency"], g["node_types"], g["mask"], g["parents"], feature_size, topology, names)
 
     @property
     def max_nodes(self) -> int:
@@ -53,9 +55,10 @@ class GraphSpec:
             for node in range(n):
                 kids = np.nonzero((self.parents[m] == node) & self.mask[m])[0]
                 if len(kids) > max_children:
+                    name = self.names[m] if self.names else f"morphology {m}"
                     raise ValueError(
-                        f"morphology {m} node {node} has {len(kids)} children; this SMP model was built for "
-                        f"at most {max_children} (raise max_children)"
+                        f"{name}: node {node} has {len(kids)} children under topology {self.topology!r}; "
+                        f"this SMP model was built for at most {max_children} (raise policy.max_children)"
                     )
                 out[m, node, : len(kids)] = kids
         return out
