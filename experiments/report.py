@@ -22,7 +22,7 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "experiments"))
 
-from run import CENTIPEDES, EXPERIMENTS, FROZEN, PORTABLE, PORTABLE_LEAN, PORTABLE_TD3  # noqa: E402
+from run import CENTIPEDES, CPU_EXPERIMENTS, EXPERIMENTS, FROZEN, PORTABLE, PORTABLE_LEAN, PORTABLE_TD3  # noqa: E402
 
 from plot import group_curve, read_csv  # noqa: E402
 
@@ -384,6 +384,7 @@ def _compared(
         "| status | " + " | ".join(f"{j.meta['status']}, {j.meta['env_steps']:,} steps" for j in jobs.values()) + " |"
     )
     plotted = {"mean_return": "return", "step_reward": "reward", "mean_length": "length", "entropy": "entropy"}
+    plotted = {m: short for m, short in plotted.items() if any(j.curves(m) for j in jobs.values())}  # TD3: no entropy
     for metric, short in plotted.items():
         label = COMPARED_METRICS[metric][0].split(" (")[0]
         _plot_curves(jobs, metric, f"{morphology}, {label}", figures / f"{name}_{short}.png", short, SMOOTH)
@@ -517,6 +518,36 @@ def cpu_frozen(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[s
     return lines + _compared(jobs, rows, 16, "cpu_frozen_c6", "centipede_6", figures, rel)
 
 
+CPU_TOPOLOGY = "cpu-topology-walker"  # results/CPU_TOPOLOGY/JOB: run.py's CPU-sized copies of figure 6.1's jobs
+CPU_TOPOLOGY_JOBS = tuple(job.name for job in CPU_EXPERIMENTS[CPU_TOPOLOGY])
+
+
+def cpu_topology(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[str]:
+    """Figure 6.1 where the 2-core CPU can run it: `run.py cpu-topology-walker`, SMP and NerveNet
+    under each graph, one seed each, compared at their common steps (SMP and NerveNet apart)."""
+    jobs = {j.folder.name: j for j in cpu_jobs(results, CPU_TOPOLOGY, CPU_TOPOLOGY_JOBS)}
+    if not jobs:
+        return []
+    lines = [
+        "### Topology ablation on walker_7_main (2-core CPU, one seed per setting)",
+        "",
+        "Figure 6.1's jobs as `experiments/run.py --list cpu-topology-walker` prints them (commands below):",
+        "TD3 on walker_7_main alone, 8 environments, one gradient step per 4 environment steps (the thesis:",
+        "one per step), the thesis's 10,000 random warm-up steps, batch 100. Thesis: for SMP, star performs",
+        "on par with morphology and line worse; for NerveNet, all graphs about the same (star marginally",
+        "better), the fully connected one slower at the start.",
+        "",
+    ]
+    for kind, label in (("smp", "SMP"), ("nervenet", "NerveNet")):
+        group = {n.removeprefix(f"{kind}-"): j for n, j in jobs.items() if n.startswith(f"{kind}-")}
+        if group:
+            lines += [f"{label}:", ""]
+            lines += _compared(
+                group, [_planned_row(group)], 0, f"cpu_topology_{kind}", f"walker_7_main, {label}", figures, rel
+            )
+    return lines
+
+
 def report(results: pathlib.Path, out: pathlib.Path) -> str:
     jobs = load(results)
     figures = out.parent / "media" / "results"
@@ -539,10 +570,15 @@ def report(results: pathlib.Path, out: pathlib.Path) -> str:
         *frozen(jobs["ch5-frozen"], figures, rel),
         *cpu_frozen(results, figures, rel),
         *chapter6(jobs["ch6-walker"], jobs["ch6-topology"], figures, rel),
+        *cpu_topology(results, figures, rel),
         "## Commands",
         "",
     ]
-    cpu = [*cpu_jobs(results), *cpu_jobs(results, CPU_FROZEN, CPU_FROZEN_JOBS)]
+    cpu = [
+        *cpu_jobs(results),
+        *cpu_jobs(results, CPU_FROZEN, CPU_FROZEN_JOBS),
+        *cpu_jobs(results, CPU_TOPOLOGY, CPU_TOPOLOGY_JOBS),
+    ]
     for job in [*(j for exp in jobs.values() for j in exp.values()), *cpu]:
         lines.append(f"- `{job.meta['command']}` ({job.meta['device']}, {job.meta['train_wall_s']:.0f} s)")
     if not any(jobs.values()):

@@ -87,6 +87,7 @@ class Job:
     total_steps: int = 10_000_000
     evals: tuple[Eval, ...] = ()
     checkpoint_every: int = CHECKPOINT_EVERY  # updates
+    seeds: int = SEEDS
 
 
 def _centipede(
@@ -116,9 +117,9 @@ _FROZEN_BASE = _centipede("snowflake", 6, envs=_FROZEN_ENVS)  # figure 5.6's job
 _ZERO_SHOT = (Eval("zero-shot", ("--benchmark", "walker++", "--split", "test")),)
 
 
-def _walker(kind: str, topology: str | None = None, evals=()) -> Job:
+def _walker(kind: str, topology: str | None = None, evals=(), sized=_TD3_GPU) -> Job:
     preset = "amorpheus-walker++" if kind == "transformer" else "smp-walker++"
-    args = ("--preset", preset, *_TD3_GPU)
+    args = ("--preset", preset, *sized)
     if kind == "nervenet":
         args += ("--policy.kind", "nervenet")
     if topology:
@@ -131,6 +132,10 @@ def _walker(kind: str, topology: str | None = None, evals=()) -> Job:
     return Job(name, "td3", args, evals=evals)
 
 
+# figure 6.1: SMP passes messages along a tree, so it has no fully connected variant (6.1a-b); NerveNet has (6.1c)
+_TOPOLOGY_JOBS = tuple(("smp", t) for t in ("morphology", "star", "line")) + tuple(
+    ("nervenet", t) for t in ("morphology", "star", "line", "full")
+)
 EXPERIMENTS: dict[str, tuple[Job, ...]] = {
     # figure 5.7 and table 5.1 / figure 5.11 (KL and clipped fraction are in every progress.csv);
     # figure 5.8 from the evals of the centipede_20 jobs
@@ -158,14 +163,29 @@ EXPERIMENTS: dict[str, tuple[Job, ...]] = {
     ),
     # figure 6.4 and table 6.1
     "ch6-walker": (_walker("transformer", evals=_ZERO_SHOT), _walker("smp", evals=_ZERO_SHOT)),
-    # figure 6.1: SMP passes messages along a tree, so it has no fully connected variant (6.1a-b); NerveNet has (6.1c)
-    "ch6-topology": tuple(_walker("smp", topology) for topology in ("morphology", "star", "line"))
-    + tuple(_walker("nervenet", topology) for topology in ("morphology", "star", "line", "full")),
+    # figure 6.1
+    "ch6-topology": tuple(_walker(kind, topology) for kind, topology in _TOPOLOGY_JOBS),
 }
+
+# Experiments sized for a 2-core development CPU (one seed each; run them by name, e.g.
+# `python experiments/run.py cpu-topology-walker --parallel 7 --budget-s 6000`), for when no GPU
+# comes; the report gives each a section of its own.
+# walker_7_main alone (the walker whose graphs differ most), 8 environments, 1 gradient step per 4 env steps
+_TD3_CPU = (
+    "--morphologies", "walker_7_main", "--physics", "fast", "--td3.num_envs", "8", "--td3.updates_per_step", "0.25"
+)  # fmt: skip
+CPU_EXPERIMENTS: dict[str, tuple[Job, ...]] = {
+    # figure 6.1's jobs, as small as the CPU needs
+    "cpu-topology-walker": tuple(
+        dataclasses.replace(_walker(kind, topology, sized=_TD3_CPU), total_steps=100_000, seeds=1, checkpoint_every=10)
+        for kind, topology in _TOPOLOGY_JOBS
+    ),
+}
+ALL_EXPERIMENTS = {**EXPERIMENTS, **CPU_EXPERIMENTS}
 
 
 def command(job: Job, run_dir: pathlib.Path, total_steps: int, scale: str) -> list[str]:
-    cmd = [sys.executable, "train.py", *job.args, "--seeds", str(SEEDS), "--total_steps", str(total_steps)]
+    cmd = [sys.executable, "train.py", *job.args, "--seeds", str(job.seeds), "--total_steps", str(total_steps)]
     if scale == "smoke":
         cmd += list(_SMOKE[job.algo][0])
     return cmd + ["--checkpoint_every", str(job.checkpoint_every), "--run-dir", str(run_dir)]
@@ -258,7 +278,7 @@ def _device() -> str:
         )
         return out.stdout.strip().splitlines()[0]
     except (OSError, subprocess.CalledProcessError, IndexError):
-        return "CPU"
+        return f"{os.cpu_count()}-core CPU"
 
 
 def _env_steps(csv: pathlib.Path) -> int:
@@ -459,7 +479,11 @@ def _finished(exp: str, job: Job, scale: str) -> bool:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("experiments", nargs="*", help=f"any of {', '.join(EXPERIMENTS)}")
+    p.add_argument(
+        "experiments",
+        nargs="*",
+        help=f"any of {', '.join(EXPERIMENTS)} (default: all of these), or of {', '.join(CPU_EXPERIMENTS)} (CPU-sized)",
+    )
     p.add_argument("--list", action="store_true", help="print every job's train.py command and exit")
     p.add_argument("--only", nargs="*", default=None, help="job names to run or pack (default: all)")
     p.add_argument("--budget-s", type=float, default=540.0, help="wall-clock budget of this invocation")
@@ -481,27 +505,27 @@ def main(argv=None) -> int:
     if args.pack:
         pack(pathlib.Path(args.pack), args.scale, only=args.only)
         return 0
-    unknown = [e for e in args.experiments if e not in EXPERIMENTS]
+    unknown = [e for e in args.experiments if e not in ALL_EXPERIMENTS]
     if unknown:
-        p.error(f"unknown experiment(s) {', '.join(unknown)}; known: {', '.join(EXPERIMENTS)}")
+        p.error(f"unknown experiment(s) {', '.join(unknown)}; known: {', '.join(ALL_EXPERIMENTS)}")
     chosen = args.experiments or list(EXPERIMENTS)
     if args.list:
         for exp in chosen:
-            for job in EXPERIMENTS[exp]:
+            for job in ALL_EXPERIMENTS[exp]:
                 run_dir = pathlib.Path("experiments/runs/full") / exp / job.name
                 print(f"{exp}/{job.name}: {shown(command(job, run_dir, job.total_steps, 'full'))}")
         return 0
     args.deadline = time.time() + args.budget_s
     os.environ.setdefault("PYTHONUNBUFFERED", "1")
     if args.eval:
-        chosen_jobs = [(e, j) for e in chosen for j in EXPERIMENTS[e] if args.only is None or j.name in args.only]
+        chosen_jobs = [(e, j) for e in chosen for j in ALL_EXPERIMENTS[e] if args.only is None or j.name in args.only]
         done = [m for e, j in chosen_jobs if (m := evaluate_now(e, j, args)) is not None]
         print(f"{len(done)} job(s) evaluated", flush=True)
         return 0
     todo = [
         (exp, job)
         for exp in chosen
-        for job in EXPERIMENTS[exp]
+        for job in ALL_EXPERIMENTS[exp]
         if (args.only is None or job.name in args.only) and (args.rerun or not _finished(exp, job, args.scale))
     ]
 

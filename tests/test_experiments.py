@@ -26,22 +26,23 @@ import report  # noqa: E402
 import run  # noqa: E402
 
 
-@pytest.mark.parametrize("exp", list(run.EXPERIMENTS))
+@pytest.mark.parametrize("exp", list(run.ALL_EXPERIMENTS))
 def test_every_job_is_a_valid_config(exp, tmp_path):
-    for job in run.EXPERIMENTS[exp]:
+    for job in run.ALL_EXPERIMENTS[exp]:
         for scale in ("full", "smoke"):
             argv = run.command(job, tmp_path / job.name, job.total_steps, scale)[2:]
             args = config_lib.parser("x").parse_args(argv)
             config = config_lib.from_args(args)
-            assert config.algo == job.algo and config.seeds == run.SEEDS
+            assert config.algo == job.algo and config.seeds == job.seeds
             assert config.physics == "fast"
+    assert {job.seeds for job in run.ALL_EXPERIMENTS[exp]} == {1 if exp in run.CPU_EXPERIMENTS else run.SEEDS}
 
 
-@pytest.mark.parametrize("exp", list(run.EXPERIMENTS))
+@pytest.mark.parametrize("exp", list(run.ALL_EXPERIMENTS))
 def test_every_jobs_policy_builds_on_its_robots(exp):
     """The policy's host-side graph (SMP's children too) on the robots it trains on and is evaluated
     on: a job that could not start is caught here, not on the GPU."""
-    for job in run.EXPERIMENTS[exp]:
+    for job in run.ALL_EXPERIMENTS[exp]:
         argv = run.command(job, "d", job.total_steps, "full")[2:]
         config = config_lib.from_args(config_lib.parser("x").parse_args(argv))
         robot_sets = [morphologies.resolve(config.morphologies, config.split)]  # trained on together
@@ -54,10 +55,13 @@ def test_every_jobs_policy_builds_on_its_robots(exp):
 
 
 def test_chapter6_topology_jobs_are_figure_6_1s():
-    jobs = {job.name: job for job in run.EXPERIMENTS["ch6-topology"]}
-    assert set(jobs) == {f"smp-{t}" for t in ("morphology", "star", "line")} | {
+    expected = {f"smp-{t}" for t in ("morphology", "star", "line")} | {
         f"nervenet-{t}" for t in ("morphology", "star", "line", "full")
     }
+    for exp in ("ch6-topology", "cpu-topology-walker"):  # the GPU jobs and their CPU-sized copies
+        assert {job.name for job in run.EXPERIMENTS.get(exp) or run.CPU_EXPERIMENTS[exp]} == expected
+    # the CPU-sized experiments have names of their own (a plain `run.py` runs EXPERIMENTS only)
+    assert not set(run.CPU_EXPERIMENTS) & set(run.EXPERIMENTS)
 
 
 def test_chapter5_jobs_take_the_thesis_batch_of_each_policy_and_size(capsys):
@@ -194,6 +198,35 @@ def test_report_compares_the_cpu_frozen_set_runs(tmp_path):
     with pytest.raises(ValueError, match="sets no --policy.frozen"):
         report.frozen_groups("python train.py --preset snowflake-centipede20")
     assert (tmp_path / "docs" / "media" / "results" / "cpu_frozen_c6_return.png").stat().st_size > 0
+
+
+def test_report_compares_the_cpu_topology_runs_by_policy(tmp_path):
+    cpu = tmp_path / "results" / report.CPU_TOPOLOGY
+    listed = {
+        j.name: run.shown(run.command(j, "d", j.total_steps, "full")) for j in run.CPU_EXPERIMENTS[report.CPU_TOPOLOGY]
+    }
+    for name, slope, last in (("smp-line", 0.1, 2000), ("smp-morphology", 0.2, 1600), ("nervenet-full", 0.3, 800)):
+        folder = cpu / name
+        folder.mkdir(parents=True)
+        rows = [f"{i},{s},{slope * s},{s / 100},{slope},1.5,-0.5" for i, s in enumerate(range(400, last + 1, 400))]
+        header = "update,env_steps,mean_return,mean_length,step_reward,critic_loss,actor_loss"  # TD3's: no entropy
+        (folder / "seed_0.csv").write_text("\n".join([header, *rows]) + "\n")
+        meta = {"status": "partial", "command": listed[name], "device": "2-core CPU", "date": "2026-12-18"}
+        meta |= {"train_wall_s": 9.0, "env_steps": last, "planned_steps": 100_000}
+        (folder / "meta.json").write_text(json.dumps(meta))
+    text = report.report(tmp_path / "results", tmp_path / "docs" / "results.md")
+    section = text.split("### Topology ablation on walker_7_main")[1].split("## Commands")[0]
+    smp, nervenet = section.split("SMP:")[1].split("NerveNet:")
+    # each policy's runs in run.py's order, compared at their own common steps: SMP at 1,600
+    assert "All at 1,600 env steps per seed" in smp and "| | morphology | line |" in smp
+    assert "| episode return | 320.0 | 160.0 |" in smp  # 0.2 and 0.1 x 1,600
+    assert "| episode return, mean of the last 10% of the steps | 320.0 | 160.0 |" in smp  # only 1,600 in 1,440-1,600
+    assert "| reward per step | 0.200 | 0.100 |" in smp and "entropy" not in section and "KL" not in section
+    assert "All at 800 env steps per seed" in nervenet and "| episode return | 240.0 |" in nervenet
+    assert f"- `{listed['smp-line']}` (2-core CPU, 9 s)" in text
+    figures = tmp_path / "docs" / "media" / "results"
+    assert (figures / "cpu_topology_smp_return.png").stat().st_size > 0
+    assert not (figures / "cpu_topology_smp_entropy.png").exists()
 
 
 def test_report_before_any_job_shows_the_thesis_columns(tmp_path):
