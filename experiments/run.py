@@ -220,6 +220,18 @@ STOP_GRACE_S = 90.0  # before the budget ends, train.py is asked to checkpoint a
 CHECKPOINT_S = 30.0  # allowed for writing the checkpoint after the last update
 
 
+def seed_progress(run_dir: pathlib.Path) -> list[pathlib.Path]:
+    """Each seed's progress.csv as train.py writes it: RUN/seed_<n>/ for several seeds, RUN itself
+    for one."""
+    several = sorted(run_dir.glob("seed_*/progress.csv"))
+    return several or [c for c in [run_dir / "progress.csv"] if c.exists()]
+
+
+def _seed_name(csv: pathlib.Path, run_dir: pathlib.Path) -> str:
+    """seed_<n> of a seed's progress.csv (a one-seed run keeps it in the run folder: seed_0)."""
+    return "seed_0" if csv.parent == run_dir else csv.parent.name
+
+
 def stop_grace(run_dir: pathlib.Path) -> float:
     """How long before the budget ends train.py is asked to stop: STOP_GRACE_S, or, for a job
     whose updates take longer (a TD3 walker++ update takes 60-140 s on an H200, and train.py
@@ -227,8 +239,7 @@ def stop_grace(run_dir: pathlib.Path) -> float:
     plus CHECKPOINT_S, so that the kill at the end never takes a call's updates with it."""
     from amorph.logging import update_seconds  # noqa: PLC0415
 
-    csvs = [c for c in sorted(run_dir.glob("seed_*/progress.csv")) or [run_dir / "progress.csv"] if c.exists()]
-    slowest = max((seconds for c in csvs for _, _, seconds in update_seconds(c)), default=0.0)
+    slowest = max((seconds for c in seed_progress(run_dir) for _, _, seconds in update_seconds(c)), default=0.0)
     return max(STOP_GRACE_S, 1.1 * slowest + CHECKPOINT_S)
 
 
@@ -313,7 +324,7 @@ def run_job(exp: str, job: Job, args) -> dict:
     print(f"[{exp}/{job.name}] {' '.join(cmd[1:])}", flush=True)
     with open(run_dir / "train.log", "a" if resumed else "w") as log:  # a resumed job's log goes on
         rc = _train(cmd, log, budget, job_environment(args.parallel), stop_grace(run_dir) if resumed else None)
-    seeds = sorted(run_dir.glob("seed_*/progress.csv"))
+    seeds = seed_progress(run_dir)
     done = min((_env_steps(c) for c in seeds), default=0)
     wall = round(time.time() - started, 1)
     call = {"date": datetime.date.today().isoformat(), "device": _device(), "wall_s": wall, "env_steps": done}
@@ -340,7 +351,7 @@ def run_job(exp: str, job: Job, args) -> dict:
     record.write_text(json.dumps(meta, indent=2) + "\n")
     results.mkdir(parents=True, exist_ok=True)
     for csv in seeds:
-        shutil.copy(csv, results / f"{csv.parent.name}.csv")
+        shutil.copy(csv, results / f"{_seed_name(csv, run_dir)}.csv")
     shutil.copy(run_dir / "train.log", results / "train.log")
     shutil.copy(record, results / "meta.json")
     total = meta["train_wall_s"]
@@ -397,7 +408,7 @@ def evaluate_now(exp: str, job: Job, args) -> dict | None:
     not run here."""
     run_dir = run_folder(exp, job, args.scale)
     record = run_dir / JOB_RECORD
-    seeds = sorted(run_dir.glob("seed_*/progress.csv"))
+    seeds = seed_progress(run_dir)
     if not job.evals or not record.exists() or not seeds:
         return None
     results = results_dir(exp, job, args.scale)

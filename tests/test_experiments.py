@@ -391,6 +391,25 @@ def test_a_job_keeps_its_record_in_its_run_folder_across_calls(tmp_path, monkeyp
     assert json.loads((results / "meta.json").read_text()) == second and second["device"] == "card"
 
 
+def test_a_one_seed_job_is_recorded_from_the_run_folders_own_progress(tmp_path, monkeypatch):
+    """train.py writes a one-seed run's progress.csv in the run folder itself, not in seed_0/."""
+    monkeypatch.setattr(run, "ROOT", tmp_path)
+
+    def fake_train(cmd, log, budget, env=None, grace=None):
+        folder = tmp_path / cmd[cmd.index("--run-dir") + 1]
+        (folder / "progress.csv").write_text("update,env_steps,steps_per_s\n1,400,0\n2,800,40\n")
+        return 0
+
+    monkeypatch.setattr(run, "_train", fake_train)
+    args = argparse.Namespace(scale="full", total_steps=800, deadline=time.time() + 60, parallel=1)
+    job = run.CPU_EXPERIMENTS["cpu-topology-walker"][0]
+    meta = run.run_job("cpu-topology-walker", job, args)
+    assert meta["env_steps"] == 800 and meta["status"] == "finished"
+    results = run.results_dir("cpu-topology-walker", job, "full")
+    assert (results / "seed_0.csv").read_text().endswith("2,800,40\n")
+    assert report.Job(results).final("steps_per_s")[0] == 40.0  # the last 10%: the update at 800
+
+
 def test_eval_of_a_partial_job_is_kept_and_marked_with_its_steps(tmp_path, monkeypatch):
     """`run.py --eval` runs a job's tables on its run folder as it stands; the record keeps the
     steps the policies had, a later partial call keeps the tables, and the report marks them."""
