@@ -388,8 +388,9 @@ def _compared(
     for metric, short in plotted.items():
         label = COMPARED_METRICS[metric][0].split(" (")[0]
         _plot_curves(jobs, metric, f"{morphology}, {label}", figures / f"{name}_{short}.png", short, SMOOTH)
-    lines += ["", " ".join(f"![{n}]({rel}/{name}_{n}.png)" for n in plotted.values()), ""]
-    return lines
+    if plotted:
+        lines += ["", " ".join(f"![{n}]({rel}/{name}_{n}.png)" for n in plotted.values())]
+    return lines + [""]
 
 
 def minibatch(jobs_by_exp: dict[str, dict[str, Job]], figures: pathlib.Path, rel: str) -> list[str]:
@@ -445,12 +446,8 @@ def cpu_setting(command: str) -> tuple[str, int]:
     return f"{KINDS.get(kind, kind)}, {envs:,} envs x {rollout} steps", envs * rollout
 
 
-def _planned_row(jobs: dict[str, Job]) -> str:
-    return (
-        "| planned steps (learning rate 0 there) | "
-        + " | ".join(f"{j.meta['planned_steps']:,}" for j in jobs.values())
-        + " |"
-    )
+def _planned_row(jobs: dict[str, Job], label: str = "planned steps (learning rate 0 there)") -> str:
+    return f"| {label} | " + " | ".join(f"{j.meta['planned_steps']:,}" for j in jobs.values()) + " |"
 
 
 def cpu_batch(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[str]:
@@ -543,7 +540,13 @@ def cpu_topology(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list
         if group:
             lines += [f"{label}:", ""]
             lines += _compared(
-                group, [_planned_row(group)], 0, f"cpu_topology_{kind}", f"walker_7_main, {label}", figures, rel
+                group,
+                [_planned_row(group, "planned steps")],
+                0,
+                f"cpu_topology_{kind}",
+                f"walker_7_main, {label}",
+                figures,
+                rel,
             )
     return lines
 
