@@ -12,6 +12,7 @@ import functools
 import inspect
 import json
 import re
+import threading
 import types
 import typing
 
@@ -136,10 +137,17 @@ def flags(cls, prefix: str = ""):
             yield prefix + f.name, kind, notes.get(f.name, "")
 
 
+_SOURCE_LOCK = threading.Lock()  # inspect.getsource parses the module (ast), which is not thread-safe in CPython 3.11
+
+
 @functools.cache
 def _field_notes(cls) -> dict[str, str]:
-    """The comment after each field of a dataclass's source, which is where the fields are documented."""
-    found = re.finditer(r"^    (\w+): [^\n#]*#\s*(.+)$", inspect.getsource(cls), flags=re.MULTILINE)
+    """The comment after each field of a dataclass's source, which is where the fields are documented.
+    One thread at a time: parsers built in threads at once (experiments/run.py --parallel) failed
+    with "SystemError: AST constructor recursion depth mismatch"."""
+    with _SOURCE_LOCK:
+        source = inspect.getsource(cls)
+    found = re.finditer(r"^    (\w+): [^\n#]*#\s*(.+)$", source, flags=re.MULTILINE)
     return {m.group(1): m.group(2).strip() for m in found}
 
 

@@ -6,6 +6,7 @@ import json
 import pathlib
 import shlex
 import shutil
+import subprocess
 import sys
 import time
 
@@ -354,6 +355,23 @@ def test_parallel_jobs_run_at_once_each_with_its_share_of_gpu_memory(monkeypatch
     assert "XLA_PYTHON_CLIENT_MEM_FRACTION" not in run.job_environment(1)
     with pytest.raises(SystemExit):
         run.main(["ch6-walker", "--parallel", "0"])
+
+
+def test_config_parsers_built_in_threads_at_once():
+    """run.py --parallel builds train.py's parser in each job's thread (`resumable`); in a fresh
+    interpreter, where no parser has been built yet, 8 at once all succeed (reading the fields'
+    comments parsed the source in every thread and failed in some: CPython 3.11's ast)."""
+    code = (
+        "import concurrent.futures\n"
+        "from amorph import config\n"
+        "with concurrent.futures.ThreadPoolExecutor(8) as pool:\n"
+        "    parsers = list(pool.map(lambda i: config.parser(str(i)), range(8)))\n"
+        "assert all('--policy.topology' in p.format_help() for p in parsers)\n"
+    )
+    proc = subprocess.run(
+        [sys.executable, "-c", code], check=False, cwd=ROOT, capture_output=True, text=True, timeout=300
+    )
+    assert proc.returncode == 0, proc.stderr[-2000:]
 
 
 def test_a_job_keeps_its_record_in_its_run_folder_across_calls(tmp_path, monkeypatch):
