@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 TOPOLOGIES = ("morphology", "star", "line", "full", "none")
+TREES = ("morphology", "star", "line")  # the topologies that `tree_parents` makes a tree of
 
 
 def _check_topology(topology: str) -> None:
@@ -73,7 +74,7 @@ def padded(morphs, topology: str, max_nodes: int) -> dict[str, np.ndarray | None
     types = np.zeros((k, n), np.int32)
     parents = np.full((k, n), -1, np.int32)
     mask = np.zeros((k, n), bool)
-    tree = topology in ("morphology", "star", "line")
+    tree = topology in TREES
     for i, m in enumerate(morphs):
         r = m.num_nodes
         adj[i, :r, :r] = adjacency(edges(m.parents, topology), r)

@@ -108,6 +108,13 @@ class RunLogger:
         return out
 
 
+def seed_progress(run_dir: pathlib.Path) -> list[pathlib.Path]:
+    """Each seed's progress.csv as train.py writes it: RUN/seed_<n>/ for several seeds, RUN itself
+    for one."""
+    several = sorted(run_dir.glob("seed_*/progress.csv"))
+    return several or [c for c in [run_dir / "progress.csv"] if c.exists()]
+
+
 def update_seconds(csv_path: pathlib.Path) -> list[tuple[int, int, float]]:
     """(update, env steps, seconds) of each timed update in a progress.csv: the env steps since
     the row before over the row's rate. A row of rate 0 (the first update of a process, untimed)

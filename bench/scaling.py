@@ -25,7 +25,7 @@ import sys
 import tempfile
 import time
 
-from amorph.logging import update_seconds
+from amorph.logging import seed_progress, update_seconds
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 
@@ -49,7 +49,7 @@ def measure(devices: int, updates: int, skip: int, flags: list[str], root: pathl
     wall = time.perf_counter() - start
     if proc.returncode != 0:
         raise RuntimeError(f"train.py on {devices} device(s) failed:\n{proc.stdout[-2000:]}{proc.stderr[-2000:]}")
-    csvs = sorted(run_dir.glob("seed_*/progress.csv")) or [run_dir / "progress.csv"]
+    csvs = seed_progress(run_dir)
     rates, seconds = zip(*(steady(c, skip) for c in csvs), strict=True)
     return {
         "devices": devices,

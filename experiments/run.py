@@ -45,6 +45,8 @@ import sys
 import tarfile
 import time
 
+from amorph.logging import seed_progress, update_seconds  # numpy only: no JAX at start-up
+
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 SEEDS = 3
 CHECKPOINT_EVERY = 20  # updates; a job stopped by the budget resumes from its last checkpoint
@@ -220,13 +222,6 @@ STOP_GRACE_S = 90.0  # before the budget ends, train.py is asked to checkpoint a
 CHECKPOINT_S = 30.0  # allowed for writing the checkpoint after the last update
 
 
-def seed_progress(run_dir: pathlib.Path) -> list[pathlib.Path]:
-    """Each seed's progress.csv as train.py writes it: RUN/seed_<n>/ for several seeds, RUN itself
-    for one."""
-    several = sorted(run_dir.glob("seed_*/progress.csv"))
-    return several or [c for c in [run_dir / "progress.csv"] if c.exists()]
-
-
 def _seed_name(csv: pathlib.Path, run_dir: pathlib.Path) -> str:
     """seed_<n> of a seed's progress.csv (a one-seed run keeps it in the run folder: seed_0)."""
     return "seed_0" if csv.parent == run_dir else csv.parent.name
@@ -237,8 +232,6 @@ def stop_grace(run_dir: pathlib.Path) -> float:
     whose updates take longer (a TD3 walker++ update takes 60-140 s on an H200, and train.py
     finishes the update it is in before it checkpoints), 1.1 times its slowest update so far
     plus CHECKPOINT_S, so that the kill at the end never takes a call's updates with it."""
-    from amorph.logging import update_seconds  # noqa: PLC0415
-
     slowest = max((seconds for c in seed_progress(run_dir) for _, _, seconds in update_seconds(c)), default=0.0)
     return max(STOP_GRACE_S, 1.1 * slowest + CHECKPOINT_S)
 

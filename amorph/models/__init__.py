@@ -23,7 +23,7 @@ import optax
 from flax import linen as nn
 from flax import traverse_util
 
-from amorph.graph import TOPOLOGIES
+from amorph.graph import TOPOLOGIES, TREES
 from amorph.models.common import MLP, NUM_NODE_TYPES, GraphSpec, masked_mean
 from amorph.models.nervenet import NerveNet
 from amorph.models.smp import SMP
@@ -31,7 +31,6 @@ from amorph.models.transformer import Transformer
 
 KINDS = ("mlp", "nervenet", "snowflake", "transformer", "smp")
 GROUPS = ("encoder", "embedding", "messages", "updater", "decoder")
-_TREES = ("morphology", "star", "line")  # the topologies amorph.graph.tree_parents makes a tree of
 
 __all__ = [
     "KINDS",
@@ -68,10 +67,9 @@ class PolicyConfig:
             raise ValueError("policy.steps, policy.hidden and policy.max_children must be positive")
         if self.topology not in TOPOLOGIES:
             raise ValueError(f"policy.topology must be one of {', '.join(TOPOLOGIES)}, got {self.topology!r}")
-        if self.kind == "smp" and self.topology not in _TREES:
+        if self.kind == "smp" and self.topology not in TREES:
             raise ValueError(
-                f"policy.topology {self.topology!r}: SMP passes messages along a tree; "
-                f"choose one of {', '.join(_TREES)}"
+                f"policy.topology {self.topology!r}: SMP passes messages along a tree; choose one of {', '.join(TREES)}"
             )
 
     @property
