@@ -11,6 +11,7 @@ experiments/notes.md, included as it is.
 from __future__ import annotations
 
 import argparse
+import copy
 import json
 import pathlib
 import shlex
@@ -72,6 +73,16 @@ class Job:
             return float("nan"), float("nan"), 0
         se = float(np.std(per_seed, ddof=1) / np.sqrt(len(per_seed))) if len(per_seed) > 1 else float("nan")
         return float(np.mean(per_seed)), se, len(per_seed)
+
+    def with_seeds_of(self, more: "Job") -> "Job":
+        """This job with the seeds of `more` (the same job run again from other seeds) beside its own:
+        at the steps both have reached, partial where either is."""
+        merged = copy.copy(self)
+        merged.csvs = [*self.csvs, *more.csvs]
+        finished = not (self.partial or more.partial)
+        steps = min(self.meta["env_steps"], more.meta["env_steps"])
+        merged.meta = {**self.meta, "env_steps": steps, "status": "finished" if finished else "partial"}
+        return merged
 
     def eval_partial(self, name: str) -> bool:
         """Whether eval NAME saw policies short of the planned steps (`run.py --eval` on a partial job)."""
@@ -517,16 +528,22 @@ def cpu_frozen(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[s
 
 CPU_TOPOLOGY = "cpu-topology-walker"  # results/CPU_TOPOLOGY/JOB: run.py's CPU-sized copies of figure 6.1's jobs
 CPU_TOPOLOGY_JOBS = tuple(job.name for job in CPU_EXPERIMENTS[CPU_TOPOLOGY])
+CPU_TOPOLOGY_SEEDS = "cpu-topology-walker-seeds"  # more seeds of some of those jobs, shown with them
+CPU_TOPOLOGY_SEED_JOBS = tuple(job.name for job in CPU_EXPERIMENTS[CPU_TOPOLOGY_SEEDS])
 
 
 def cpu_topology(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[str]:
     """Figure 6.1 where the 2-core CPU can run it: `run.py cpu-topology-walker`, SMP and NerveNet
-    under each graph, one seed each, compared at their common steps (SMP and NerveNet apart)."""
+    under each graph, compared at their common steps (SMP and NerveNet apart); a job of
+    `run.py cpu-topology-walker-seeds` adds its seeds to the job of the same name."""
     jobs = {j.folder.name: j for j in cpu_jobs(results, CPU_TOPOLOGY, CPU_TOPOLOGY_JOBS)}
+    for more in cpu_jobs(results, CPU_TOPOLOGY_SEEDS, CPU_TOPOLOGY_SEED_JOBS):
+        if more.folder.name in jobs:
+            jobs[more.folder.name] = jobs[more.folder.name].with_seeds_of(more)
     if not jobs:
         return []
     lines = [
-        "### Topology ablation on walker_7_main (2-core CPU, one seed per setting)",
+        "### Topology ablation on walker_7_main (2-core CPU)",
         "",
         "Figure 6.1's jobs as `experiments/run.py --list cpu-topology-walker` prints them (commands below):",
         "TD3 on walker_7_main alone, 8 environments, one gradient step per 4 environment steps (the thesis:",
@@ -539,9 +556,10 @@ def cpu_topology(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list
         group = {n.removeprefix(f"{kind}-"): j for n, j in jobs.items() if n.startswith(f"{kind}-")}
         if group:
             lines += [f"{label}:", ""]
+            seeds = "| seeds | " + " | ".join(str(len(j.csvs)) for j in group.values()) + " |"
             lines += _compared(
                 group,
-                [_planned_row(group, "planned steps")],
+                [_planned_row(group, "planned steps"), seeds],
                 0,
                 f"cpu_topology_{kind}",
                 f"walker_7_main, {label}",
@@ -581,6 +599,7 @@ def report(results: pathlib.Path, out: pathlib.Path) -> str:
         *cpu_jobs(results),
         *cpu_jobs(results, CPU_FROZEN, CPU_FROZEN_JOBS),
         *cpu_jobs(results, CPU_TOPOLOGY, CPU_TOPOLOGY_JOBS),
+        *cpu_jobs(results, CPU_TOPOLOGY_SEEDS, CPU_TOPOLOGY_SEED_JOBS),
     ]
     for job in [*(j for exp in jobs.values() for j in exp.values()), *cpu]:
         lines.append(f"- `{job.meta['command']}` ({job.meta['device']}, {job.meta['train_wall_s']:.0f} s)")

@@ -90,6 +90,7 @@ class Job:
     evals: tuple[Eval, ...] = ()
     checkpoint_every: int = CHECKPOINT_EVERY  # updates
     seeds: int = SEEDS
+    first_seed: int = 0  # train.py --seed: seeds first_seed, first_seed + 1, ... (more seeds of a job run before)
 
 
 def _centipede(
@@ -183,11 +184,19 @@ CPU_EXPERIMENTS: dict[str, tuple[Job, ...]] = {
         for kind, topology in _TOPOLOGY_JOBS
     ),
 }
+# seeds 1 and 2 of its SMP jobs (vmapped in one run each), beside seed 0 in the report
+CPU_EXPERIMENTS["cpu-topology-walker-seeds"] = tuple(
+    dataclasses.replace(job, seeds=2, first_seed=1)
+    for job in CPU_EXPERIMENTS["cpu-topology-walker"]
+    if job.name.startswith("smp-")
+)
 ALL_EXPERIMENTS = {**EXPERIMENTS, **CPU_EXPERIMENTS}
 
 
 def command(job: Job, run_dir: pathlib.Path, total_steps: int, scale: str) -> list[str]:
     cmd = [sys.executable, "train.py", *job.args, "--seeds", str(job.seeds), "--total_steps", str(total_steps)]
+    if job.first_seed:
+        cmd += ["--seed", str(job.first_seed)]
     if scale == "smoke":
         cmd += list(_SMOKE[job.algo][0])
     return cmd + ["--checkpoint_every", str(job.checkpoint_every), "--run-dir", str(run_dir)]
@@ -222,9 +231,9 @@ STOP_GRACE_S = 90.0  # before the budget ends, train.py is asked to checkpoint a
 CHECKPOINT_S = 30.0  # allowed for writing the checkpoint after the last update
 
 
-def _seed_name(csv: pathlib.Path, run_dir: pathlib.Path) -> str:
-    """seed_<n> of a seed's progress.csv (a one-seed run keeps it in the run folder: seed_0)."""
-    return "seed_0" if csv.parent == run_dir else csv.parent.name
+def _seed_name(csv: pathlib.Path, run_dir: pathlib.Path, job: Job) -> str:
+    """seed_<n> of a seed's progress.csv (a one-seed run keeps it in the run folder: its first seed)."""
+    return f"seed_{job.first_seed}" if csv.parent == run_dir else csv.parent.name
 
 
 def stop_grace(run_dir: pathlib.Path) -> float:
@@ -344,7 +353,7 @@ def run_job(exp: str, job: Job, args) -> dict:
     record.write_text(json.dumps(meta, indent=2) + "\n")
     results.mkdir(parents=True, exist_ok=True)
     for csv in seeds:
-        shutil.copy(csv, results / f"{_seed_name(csv, run_dir)}.csv")
+        shutil.copy(csv, results / f"{_seed_name(csv, run_dir, job)}.csv")
     shutil.copy(run_dir / "train.log", results / "train.log")
     shutil.copy(record, results / "meta.json")
     total = meta["train_wall_s"]

@@ -34,9 +34,11 @@ def test_every_job_is_a_valid_config(exp, tmp_path):
             argv = run.command(job, tmp_path / job.name, job.total_steps, scale)[2:]
             args = config_lib.parser("x").parse_args(argv)
             config = config_lib.from_args(args)
-            assert config.algo == job.algo and config.seeds == job.seeds
+            assert config.algo == job.algo and config.seeds == job.seeds and config.seed == job.first_seed
             assert config.physics == "fast"
-    assert {job.seeds for job in run.ALL_EXPERIMENTS[exp]} == {1 if exp in run.CPU_EXPERIMENTS else run.SEEDS}
+    # seeds 0 .. n - 1 of each job: the thesis's 3, or on the CPU one first and the others later
+    counts = {job.first_seed + job.seeds for job in run.ALL_EXPERIMENTS[exp]}
+    assert counts <= {1, run.SEEDS} if exp in run.CPU_EXPERIMENTS else counts == {run.SEEDS}
 
 
 @pytest.mark.parametrize("exp", list(run.ALL_EXPERIMENTS))
@@ -201,20 +203,27 @@ def test_report_compares_the_cpu_frozen_set_runs(tmp_path):
     assert (tmp_path / "docs" / "media" / "results" / "cpu_frozen_c6_return.png").stat().st_size > 0
 
 
+def _td3_job(folder: pathlib.Path, command: str, last: int, slopes: dict[int, float], status: str = "partial"):
+    """A CPU TD3 job's results: per seed, return slope x steps and reward per step slope, to `last` steps."""
+    folder.mkdir(parents=True)
+    header = "update,env_steps,mean_return,mean_length,step_reward,critic_loss,actor_loss"  # TD3's: no entropy
+    for seed, slope in slopes.items():
+        rows = [f"{i},{s},{slope * s},{s / 100},{slope},1.5,-0.5" for i, s in enumerate(range(400, last + 1, 400))]
+        (folder / f"seed_{seed}.csv").write_text("\n".join([header, *rows]) + "\n")
+    meta = {"status": status, "command": command, "device": "2-core CPU", "date": "2026-12-18"}
+    meta |= {"train_wall_s": 9.0, "env_steps": last, "planned_steps": 100_000}
+    (folder / "meta.json").write_text(json.dumps(meta))
+
+
+def _listed(experiment: str) -> dict[str, str]:
+    return {j.name: run.shown(run.command(j, "d", j.total_steps, "full")) for j in run.CPU_EXPERIMENTS[experiment]}
+
+
 def test_report_compares_the_cpu_topology_runs_by_policy(tmp_path):
     cpu = tmp_path / "results" / report.CPU_TOPOLOGY
-    listed = {
-        j.name: run.shown(run.command(j, "d", j.total_steps, "full")) for j in run.CPU_EXPERIMENTS[report.CPU_TOPOLOGY]
-    }
+    listed = _listed(report.CPU_TOPOLOGY)
     for name, slope, last in (("smp-line", 0.1, 2000), ("smp-morphology", 0.2, 1600), ("nervenet-full", 0.3, 800)):
-        folder = cpu / name
-        folder.mkdir(parents=True)
-        rows = [f"{i},{s},{slope * s},{s / 100},{slope},1.5,-0.5" for i, s in enumerate(range(400, last + 1, 400))]
-        header = "update,env_steps,mean_return,mean_length,step_reward,critic_loss,actor_loss"  # TD3's: no entropy
-        (folder / "seed_0.csv").write_text("\n".join([header, *rows]) + "\n")
-        meta = {"status": "partial", "command": listed[name], "device": "2-core CPU", "date": "2026-12-18"}
-        meta |= {"train_wall_s": 9.0, "env_steps": last, "planned_steps": 100_000}
-        (folder / "meta.json").write_text(json.dumps(meta))
+        _td3_job(cpu / name, listed[name], last, {0: slope})
     text = report.report(tmp_path / "results", tmp_path / "docs" / "results.md")
     section = text.split("### Topology ablation on walker_7_main")[1].split("## Commands")[0]
     smp, nervenet = section.split("SMP:")[1].split("NerveNet:")
@@ -228,6 +237,32 @@ def test_report_compares_the_cpu_topology_runs_by_policy(tmp_path):
     figures = tmp_path / "docs" / "media" / "results"
     assert (figures / "cpu_topology_smp_return.png").stat().st_size > 0
     assert not (figures / "cpu_topology_smp_entropy.png").exists()
+
+
+def test_report_adds_the_seeds_run_again_to_their_job(tmp_path):
+    """`run.py cpu-topology-walker-seeds` trains seeds 1 and 2 of the SMP jobs; the report shows them
+    with seed 0 of the job of the same name, at the steps all three have reached."""
+    results = tmp_path / "results"
+    first, more = _listed(report.CPU_TOPOLOGY), _listed(report.CPU_TOPOLOGY_SEEDS)
+    assert "--seed 1 " in more["smp-morphology"] and "--seeds 2 " in more["smp-morphology"]
+    _td3_job(results / report.CPU_TOPOLOGY / "smp-morphology", first["smp-morphology"], 1600, {0: 0.2}, "finished")
+    _td3_job(results / report.CPU_TOPOLOGY / "smp-line", first["smp-line"], 1600, {0: 0.1}, "finished")
+    _td3_job(results / report.CPU_TOPOLOGY_SEEDS / "smp-morphology", more["smp-morphology"], 1200, {1: 0.1, 2: 0.3})
+    text = report.report(results, tmp_path / "docs" / "results.md")
+    smp = text.split("SMP:")[1].split("## Commands")[0]
+    assert "All at 1,200 env steps per seed" in smp and "| seeds | 3 | 1 |" in smp
+    # mean over the seeds' returns at 1,200: (0.2 + 0.1 + 0.3) / 3 x 1,200 = 240; the line's 0.1 x 1,200
+    assert "| episode return | 240.0 | 120.0 |" in smp
+    assert "| status | partial, 1,200 steps | finished, 1,600 steps |" in smp
+    assert f"- `{more['smp-morphology']}` (2-core CPU, 9 s)" in text
+
+
+def test_a_job_run_from_a_later_seed_names_its_seeds_so(tmp_path, monkeypatch):
+    """A one-seed job from --seed 2 keeps its progress in the run folder; its copy is seed_2.csv."""
+    job = dataclasses.replace(run.CPU_EXPERIMENTS["cpu-topology-walker"][0], first_seed=2)
+    assert run.command(job, tmp_path, 800, "full")[-6:-4] == ["--seed", "2"]
+    assert run._seed_name(tmp_path / "progress.csv", tmp_path, job) == "seed_2"
+    assert run._seed_name(tmp_path / "seed_3" / "progress.csv", tmp_path, job) == "seed_3"
 
 
 def test_report_before_any_job_shows_the_thesis_columns(tmp_path):
