@@ -74,7 +74,7 @@ class Job:
         se = float(np.std(per_seed, ddof=1) / np.sqrt(len(per_seed))) if len(per_seed) > 1 else float("nan")
         return float(np.mean(per_seed)), se, len(per_seed)
 
-    def with_seeds_of(self, more: "Job") -> "Job":
+    def with_seeds_of(self, more: Job) -> Job:
         """This job with the seeds of `more` (the same job run again from other seeds) beside its own:
         at the steps both have reached, partial where either is."""
         merged = copy.copy(self)
