@@ -369,6 +369,13 @@ WINDOWED_METRICS = ("mean_return", "policy_kl", "clip_fraction")
 SMOOTH = 0.05  # the compared tables' figures: moving mean over 5% of each run's updates
 
 
+def _cell(fmt: str, mean: float, se: float) -> str:
+    """A compared table's cell: the mean in `fmt`, its standard error in brackets where there is one."""
+    if not np.isfinite(mean):
+        return "—"
+    return fmt.format(mean) + (f" ({fmt.format(se)})" if np.isfinite(se) else "")
+
+
 def _compared(
     jobs: dict[str, Job], rows: list[str], actions: int, name: str, morphology: str, figures: pathlib.Path, rel: str
 ) -> list[str]:
@@ -379,17 +386,21 @@ def _compared(
     actions * (1 + log 2 pi) / 2 at log-std 0."""
     common = min(j.meta["env_steps"] for j in jobs.values())
     initial = actions * 0.5 * (1 + np.log(2 * np.pi))
-    lines = [f"All at {common:,} env steps per seed (mean over seeds).", ""]
+    several = " and, in brackets, the standard error over seeds" if any(len(j.csvs) > 1 for j in jobs.values()) else ""
+    lines = [f"All at {common:,} env steps per seed (mean over seeds{several}).", ""]
     lines += ["| | " + " | ".join(jobs) + " |", "|---|" + "---|" * len(jobs), *rows]
     shown = [(m, 0.0, label.format(initial=initial), fmt) for m, (label, fmt) in COMPARED_METRICS.items()]
     for metric in WINDOWED_METRICS:
         label, fmt = COMPARED_METRICS[metric]
         shown.append((metric, WINDOW, f"{label.split(' (')[0]}, mean of the last {WINDOW:.0%} of the steps", fmt))
     for metric, window, label, fmt in shown:
-        values = [j.final(metric, window, common)[0] if window else _value_at(j, metric, common) for j in jobs.values()]
-        if not np.isfinite(values).any():
+        if window:  # (mean, s.e.) over seeds of each seed's window mean; s.e. NaN for one seed
+            values = [j.final(metric, window, common)[:2] for j in jobs.values()]
+        else:
+            values = [(_value_at(j, metric, common), np.nan) for j in jobs.values()]
+        if not np.isfinite([v for v, _ in values]).any():
             continue  # a metric none of these runs logged
-        cells = " | ".join(fmt.format(v) if np.isfinite(v) else "—" for v in values)
+        cells = " | ".join(_cell(fmt, v, se) for v, se in values)
         lines.append(f"| {label} | {cells} |")
     lines.append(
         "| status | " + " | ".join(f"{j.meta['status']}, {j.meta['env_steps']:,} steps" for j in jobs.values()) + " |"

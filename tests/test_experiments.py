@@ -253,6 +253,8 @@ def test_report_adds_the_seeds_run_again_to_their_job(tmp_path):
     assert "All at 1,200 env steps per seed" in smp and "| seeds | 3 | 1 |" in smp
     # mean over the seeds' returns at 1,200: (0.2 + 0.1 + 0.3) / 3 x 1,200 = 240; the line's 0.1 x 1,200
     assert "| episode return | 240.0 | 120.0 |" in smp
+    # the window (1,080-1,200) holds the update at 1,200: seeds 240, 120, 360; s.e. 120 / sqrt(3) = 69.3
+    assert "| episode return, mean of the last 10% of the steps | 240.0 (69.3) | 120.0 |" in smp
     assert "| status | partial, 1,200 steps | finished, 1,600 steps |" in smp
     assert f"- `{more['smp-morphology']}` (2-core CPU, 9 s)" in text
 
