@@ -560,7 +560,8 @@ def cpu_topology(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list
         "TD3 on walker_7_main alone, 8 environments, one gradient step per 4 environment steps (the thesis:",
         "one per step), the thesis's 10,000 random warm-up steps, batch 100. Thesis: for SMP, star performs",
         "on par with morphology and line worse; for NerveNet, all graphs about the same (star marginally",
-        "better), the fully connected one slower at the start.",
+        "better), the fully connected one slower at the start. Seeds 1 and 2 of a job, where",
+        "`experiments/run.py cpu-topology-walker-seeds` has trained them, are shown with its seed 0.",
         "",
     ]
     for kind, label in (("smp", "SMP"), ("nervenet", "NerveNet")):
