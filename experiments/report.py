@@ -380,9 +380,10 @@ def _compared(
     jobs: dict[str, Job], rows: list[str], actions: int, name: str, morphology: str, figures: pathlib.Path, rel: str
 ) -> list[str]:
     """One table of jobs side by side: `rows` (the settings), then COMPARED_METRICS at the env steps
-    every job has reached (mean over seeds) and WINDOWED_METRICS over the last WINDOW of those steps,
-    then each job's status; and the curves of return, reward per step, length and entropy as figures
-    NAME_return.png, ... (moving means, SMOOTH). A Gaussian policy over `actions` actions has entropy
+    every job has reached (mean over seeds) and WINDOWED_METRICS over the last WINDOW of those steps
+    (with the standard error over seeds where a job has several), then each job's status; and the
+    curves of return, reward per step, length and entropy as figures NAME_return.png, ... (moving
+    means, SMOOTH). A Gaussian policy over `actions` actions has entropy
     actions * (1 + log 2 pi) / 2 at log-std 0."""
     common = min(j.meta["env_steps"] for j in jobs.values())
     initial = actions * 0.5 * (1 + np.log(2 * np.pi))

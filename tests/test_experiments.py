@@ -36,9 +36,14 @@ def test_every_job_is_a_valid_config(exp, tmp_path):
             config = config_lib.from_args(args)
             assert config.algo == job.algo and config.seeds == job.seeds and config.seed == job.first_seed
             assert config.physics == "fast"
-    # seeds 0 .. n - 1 of each job: the thesis's 3, or on the CPU one first and the others later
-    counts = {job.first_seed + job.seeds for job in run.ALL_EXPERIMENTS[exp]}
-    assert counts <= {1, run.SEEDS} if exp in run.CPU_EXPERIMENTS else counts == {run.SEEDS}
+    # the thesis's 3 seeds per job; on the CPU, seed 0 alone first, and a later job adds the others
+    for job in run.ALL_EXPERIMENTS[exp]:
+        if exp not in run.CPU_EXPERIMENTS:
+            assert (job.first_seed, job.seeds) == (0, run.SEEDS)
+        elif job.first_seed == 0:
+            assert job.seeds == 1
+        else:
+            assert job.first_seed + job.seeds == run.SEEDS
 
 
 @pytest.mark.parametrize("exp", list(run.ALL_EXPERIMENTS))
@@ -259,7 +264,7 @@ def test_report_adds_the_seeds_run_again_to_their_job(tmp_path):
     assert f"- `{more['smp-morphology']}` (2-core CPU, 9 s)" in text
 
 
-def test_a_job_run_from_a_later_seed_names_its_seeds_so(tmp_path, monkeypatch):
+def test_a_job_run_from_a_later_seed_names_its_seeds_so(tmp_path):
     """A one-seed job from --seed 2 keeps its progress in the run folder; its copy is seed_2.csv."""
     job = dataclasses.replace(run.CPU_EXPERIMENTS["cpu-topology-walker"][0], first_seed=2)
     assert run.command(job, tmp_path, 800, "full")[-6:-4] == ["--seed", "2"]
