@@ -184,11 +184,9 @@ CPU_EXPERIMENTS: dict[str, tuple[Job, ...]] = {
         for kind, topology in _TOPOLOGY_JOBS
     ),
 }
-# seeds 1 and 2 of its SMP jobs (vmapped in one run each), beside seed 0 in the report
+# seeds 1 and 2 of each of its jobs (vmapped in one run each), beside seed 0 in the report
 CPU_EXPERIMENTS["cpu-topology-walker-seeds"] = tuple(
-    dataclasses.replace(job, seeds=2, first_seed=1)
-    for job in CPU_EXPERIMENTS["cpu-topology-walker"]
-    if job.name.startswith("smp-")
+    dataclasses.replace(job, seeds=2, first_seed=1) for job in CPU_EXPERIMENTS["cpu-topology-walker"]
 )
 ALL_EXPERIMENTS = {**EXPERIMENTS, **CPU_EXPERIMENTS}
 

@@ -245,7 +245,7 @@ def test_report_compares_the_cpu_topology_runs_by_policy(tmp_path):
 
 
 def test_report_adds_the_seeds_run_again_to_their_job(tmp_path):
-    """`run.py cpu-topology-walker-seeds` trains seeds 1 and 2 of the SMP jobs; the report shows them
+    """`run.py cpu-topology-walker-seeds` trains seeds 1 and 2 of each job; the report shows them
     with seed 0 of the job of the same name, at the steps all three have reached."""
     results = tmp_path / "results"
     first, more = _listed(report.CPU_TOPOLOGY), _listed(report.CPU_TOPOLOGY_SEEDS)
