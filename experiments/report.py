@@ -547,11 +547,20 @@ CPU_TOPOLOGY_SEED_JOBS = tuple(job.name for job in CPU_EXPERIMENTS[CPU_TOPOLOGY_
 def cpu_topology(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[str]:
     """Figure 6.1 where the 2-core CPU can run it: `run.py cpu-topology-walker`, SMP and NerveNet
     under each graph, compared at their common steps (SMP and NerveNet apart); a job of
-    `run.py cpu-topology-walker-seeds` adds its seeds to the job of the same name."""
+    `run.py cpu-topology-walker-seeds` adds its seeds to the job of the same name once they have
+    reached its steps (until then a line under the table says how far they are, so that seeds still
+    running do not pull the whole table back to their steps)."""
     jobs = {j.folder.name: j for j in cpu_jobs(results, CPU_TOPOLOGY, CPU_TOPOLOGY_JOBS)}
+    running: dict[str, str] = {}  # job name: how far its later seeds are, where short of the job's steps
     for more in cpu_jobs(results, CPU_TOPOLOGY_SEEDS, CPU_TOPOLOGY_SEED_JOBS):
-        if more.folder.name in jobs:
-            jobs[more.folder.name] = jobs[more.folder.name].with_seeds_of(more)
+        name = more.folder.name
+        if name not in jobs:
+            continue
+        if more.meta["env_steps"] >= jobs[name].meta["env_steps"]:
+            jobs[name] = jobs[name].with_seeds_of(more)
+        else:
+            seeds = " and ".join(c.stem.removeprefix("seed_") for c in more.csvs)
+            running[name] = f"seeds {seeds} of {name} at {more.meta['env_steps']:,} of {more.meta['planned_steps']:,}"
     if not jobs:
         return []
     lines = [
@@ -562,7 +571,8 @@ def cpu_topology(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list
         "one per step), the thesis's 10,000 random warm-up steps, batch 100. Thesis: for SMP, star performs",
         "on par with morphology and line worse; for NerveNet, all graphs about the same (star marginally",
         "better), the fully connected one slower at the start. Seeds 1 and 2 of a job, where",
-        "`experiments/run.py cpu-topology-walker-seeds` has trained them, are shown with its seed 0.",
+        "`experiments/run.py cpu-topology-walker-seeds` has trained them as far as its seed 0, are shown",
+        "with it.",
         "",
     ]
     for kind, label in (("smp", "SMP"), ("nervenet", "NerveNet")):
@@ -579,6 +589,8 @@ def cpu_topology(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list
                 figures,
                 rel,
             )
+            if pending := [text for n, text in running.items() if n.startswith(f"{kind}-")]:
+                lines += ["*partial*, not yet in the table: " + "; ".join(pending) + " env steps.", ""]
     return lines
 
 

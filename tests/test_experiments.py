@@ -246,20 +246,25 @@ def test_report_compares_the_cpu_topology_runs_by_policy(tmp_path):
 
 def test_report_adds_the_seeds_run_again_to_their_job(tmp_path):
     """`run.py cpu-topology-walker-seeds` trains seeds 1 and 2 of each job; the report shows them
-    with seed 0 of the job of the same name, at the steps all three have reached."""
+    with seed 0 of the job of the same name once they have reached its steps, and says how far they
+    are until then."""
     results = tmp_path / "results"
     first, more = _listed(report.CPU_TOPOLOGY), _listed(report.CPU_TOPOLOGY_SEEDS)
     assert "--seed 1 " in more["smp-morphology"] and "--seeds 2 " in more["smp-morphology"]
-    _td3_job(results / report.CPU_TOPOLOGY / "smp-morphology", first["smp-morphology"], 1600, {0: 0.2}, "finished")
+    _td3_job(results / report.CPU_TOPOLOGY / "smp-morphology", first["smp-morphology"], 1200, {0: 0.2}, "finished")
     _td3_job(results / report.CPU_TOPOLOGY / "smp-line", first["smp-line"], 1600, {0: 0.1}, "finished")
     _td3_job(results / report.CPU_TOPOLOGY_SEEDS / "smp-morphology", more["smp-morphology"], 1200, {1: 0.1, 2: 0.3})
+    _td3_job(results / report.CPU_TOPOLOGY_SEEDS / "smp-line", more["smp-line"], 800, {1: 0.5, 2: 0.5})
     text = report.report(results, tmp_path / "docs" / "results.md")
     smp = text.split("SMP:")[1].split("## Commands")[0]
+    # the line's seeds 1 and 2 (800 steps) stay out: the table stands at the 1,200 all its columns reached
     assert "All at 1,200 env steps per seed" in smp and "| seeds | 3 | 1 |" in smp
+    assert "*partial*, not yet in the table: seeds 1 and 2 of smp-line at 800 of 100,000 env steps." in smp
     # mean over the seeds' returns at 1,200: (0.2 + 0.1 + 0.3) / 3 x 1,200 = 240; the line's 0.1 x 1,200
     assert "| episode return | 240.0 | 120.0 |" in smp
     # the window (1,080-1,200) holds the update at 1,200: seeds 240, 120, 360; s.e. 120 / sqrt(3) = 69.3
     assert "| episode return, mean of the last 10% of the steps | 240.0 (69.3) | 120.0 |" in smp
+    # seeds 1 and 2 at seed 0's steps but short of the plan: the merged job is partial
     assert "| status | partial, 1,200 steps | finished, 1,600 steps |" in smp
     assert f"- `{more['smp-morphology']}` (2-core CPU, 9 s)" in text
 
