@@ -540,7 +540,7 @@ def cpu_frozen(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[s
 
 CPU_TOPOLOGY = "cpu-topology-walker"  # results/CPU_TOPOLOGY/JOB: run.py's CPU-sized copies of figure 6.1's jobs
 CPU_TOPOLOGY_JOBS = tuple(job.name for job in CPU_EXPERIMENTS[CPU_TOPOLOGY])
-CPU_TOPOLOGY_SEEDS = "cpu-topology-walker-seeds"  # more seeds of some of those jobs, shown with them
+CPU_TOPOLOGY_SEEDS = "cpu-topology-walker-seeds"  # more seeds of those jobs, shown with them
 CPU_TOPOLOGY_SEED_JOBS = tuple(job.name for job in CPU_EXPERIMENTS[CPU_TOPOLOGY_SEEDS])
 
 
