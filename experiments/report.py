@@ -473,6 +473,10 @@ def _planned_row(jobs: dict[str, Job], label: str = "planned steps (learning rat
     return f"| {label} | " + " | ".join(f"{j.meta['planned_steps']:,}" for j in jobs.values()) + " |"
 
 
+def _seeds_row(jobs: dict[str, Job]) -> str:
+    return "| seeds | " + " | ".join(str(len(j.csvs)) for j in jobs.values()) + " |"
+
+
 def cpu_batch(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[str]:
     """The batch question of the section above on centipede_6, where a 2-core CPU can run it: the
     thesis's 2,048 steps per update against the GPU jobs' 32,768, the three policies at 2,048, and
@@ -514,19 +518,48 @@ def frozen_groups(command: str) -> str:
     return args[args.index("--policy.frozen") + 1].replace(",", ", ") or "none"
 
 
+CPU_FROZEN_SEEDS = "cpu-frozen-c6-seeds"  # run.py's seeds 1 and 2 of those jobs, shown with them
+
+
+def with_later_seeds(jobs: dict[str, Job], results: pathlib.Path, experiment: str) -> dict[str, str]:
+    """Adds to each of `jobs` (by name) the seeds that run.py's `experiment` trained again from later
+    seeds, once they have reached the job's steps (so that seeds still running do not pull a whole
+    table back to their steps). Returns, for the others, how far they are: job name -> 'seeds 1 and
+    2 of JOB at N of M'."""
+    running = {}
+    for more in cpu_jobs(results, experiment, tuple(jobs)):
+        name = more.folder.name
+        if more.meta["env_steps"] >= jobs[name].meta["env_steps"]:
+            jobs[name] = jobs[name].with_seeds_of(more)
+        else:
+            seeds = " and ".join(c.stem.removeprefix("seed_") for c in more.csvs)
+            running[name] = f"seeds {seeds} of {name} at {more.meta['env_steps']:,} of {more.meta['planned_steps']:,}"
+    return running
+
+
+def _pending(running: dict[str, str], prefix: str = "") -> list[str]:
+    """The line under a table that lists the later seeds not yet in it (of the jobs named `prefix`...)."""
+    if pending := [text for name, text in running.items() if name.startswith(prefix)]:
+        return ["*partial*, not yet in the table: " + "; ".join(pending) + " env steps.", ""]
+    return []
+
+
 def cpu_frozen(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[str]:
     """Figure 5.6 where the 2-core CPU can run it: run.py's ch5-frozen jobs (Snowflake on
-    centipede_6, 256 steps per update) with one seed each, compared at their common steps."""
+    centipede_6, 256 steps per update), seed 0 from train.py and seeds 1 and 2 from
+    `run.py cpu-frozen-c6-seeds`, compared at their common steps."""
     jobs = {j.folder.name: j for j in cpu_jobs(results, CPU_FROZEN, CPU_FROZEN_JOBS)}
     if not jobs:
         return []
+    running = with_later_seeds(jobs, results, CPU_FROZEN_SEEDS)
     lines = [
-        "### Frozen-set ablation on centipede_6 (2-core CPU, one seed per setting)",
+        "### Frozen-set ablation on centipede_6 (2-core CPU)",
         "",
-        "Figure 5.6's jobs as `experiments/run.py --list ch5-frozen` prints them, with one seed (commands",
-        "below): Snowflake, 32 environments x 8 steps per update in minibatches of 32, 10 epochs, the",
-        "learning rate decaying linearly to 0 at the planned steps. Thesis: training only the updater is",
-        "best, and every single group beats training the whole GNN.",
+        "Figure 5.6's jobs as `experiments/run.py --list ch5-frozen` prints them, seed 0 with train.py",
+        "(commands below): Snowflake, 32 environments x 8 steps per update in minibatches of 32, 10 epochs,",
+        "the learning rate decaying linearly to 0 at the planned steps. Thesis: training only the updater",
+        "is best, and every single group beats training the whole GNN. Seeds 1 and 2 of a job, where",
+        "`experiments/run.py cpu-frozen-c6-seeds` has trained them as far as its seed 0, are shown with it.",
         "",
     ]
     rows = [
@@ -534,8 +567,9 @@ def cpu_frozen(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[s
         + " | ".join(frozen_groups(j.meta["command"]) for j in jobs.values())
         + " |",
         _planned_row(jobs),
+        _seeds_row(jobs),
     ]
-    return lines + _compared(jobs, rows, 16, "cpu_frozen_c6", "centipede_6", figures, rel)
+    return lines + _compared(jobs, rows, 16, "cpu_frozen_c6", "centipede_6", figures, rel) + _pending(running)
 
 
 CPU_TOPOLOGY = "cpu-topology-walker"  # results/CPU_TOPOLOGY/JOB: run.py's CPU-sized copies of figure 6.1's jobs
@@ -551,18 +585,9 @@ def cpu_topology(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list
     reached its steps (until then a line under the table says how far they are, so that seeds still
     running do not pull the whole table back to their steps)."""
     jobs = {j.folder.name: j for j in cpu_jobs(results, CPU_TOPOLOGY, CPU_TOPOLOGY_JOBS)}
-    running: dict[str, str] = {}  # job name: how far its later seeds are, where short of the job's steps
-    for more in cpu_jobs(results, CPU_TOPOLOGY_SEEDS, CPU_TOPOLOGY_SEED_JOBS):
-        name = more.folder.name
-        if name not in jobs:
-            continue
-        if more.meta["env_steps"] >= jobs[name].meta["env_steps"]:
-            jobs[name] = jobs[name].with_seeds_of(more)
-        else:
-            seeds = " and ".join(c.stem.removeprefix("seed_") for c in more.csvs)
-            running[name] = f"seeds {seeds} of {name} at {more.meta['env_steps']:,} of {more.meta['planned_steps']:,}"
     if not jobs:
         return []
+    running = with_later_seeds(jobs, results, CPU_TOPOLOGY_SEEDS)
     lines = [
         "### Topology ablation on walker_7_main (2-core CPU)",
         "",
@@ -579,18 +604,16 @@ def cpu_topology(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list
         group = {n.removeprefix(f"{kind}-"): j for n, j in jobs.items() if n.startswith(f"{kind}-")}
         if group:
             lines += [f"{label}:", ""]
-            seeds = "| seeds | " + " | ".join(str(len(j.csvs)) for j in group.values()) + " |"
             lines += _compared(
                 group,
-                [_planned_row(group, "planned steps"), seeds],
+                [_planned_row(group, "planned steps"), _seeds_row(group)],
                 0,
                 f"cpu_topology_{kind}",
                 f"walker_7_main, {label}",
                 figures,
                 rel,
             )
-            if pending := [text for n, text in running.items() if n.startswith(f"{kind}-")]:
-                lines += ["*partial*, not yet in the table: " + "; ".join(pending) + " env steps.", ""]
+            lines += _pending(running, f"{kind}-")
     return lines
 
 
@@ -623,6 +646,7 @@ def report(results: pathlib.Path, out: pathlib.Path) -> str:
     cpu = [
         *cpu_jobs(results),
         *cpu_jobs(results, CPU_FROZEN, CPU_FROZEN_JOBS),
+        *cpu_jobs(results, CPU_FROZEN_SEEDS, CPU_FROZEN_JOBS),
         *cpu_jobs(results, CPU_TOPOLOGY, CPU_TOPOLOGY_JOBS),
         *cpu_jobs(results, CPU_TOPOLOGY_SEEDS, CPU_TOPOLOGY_SEED_JOBS),
     ]

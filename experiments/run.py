@@ -188,6 +188,19 @@ CPU_EXPERIMENTS: dict[str, tuple[Job, ...]] = {
 CPU_EXPERIMENTS["cpu-topology-walker-seeds"] = tuple(
     dataclasses.replace(job, seeds=2, first_seed=1) for job in CPU_EXPERIMENTS["cpu-topology-walker"]
 )
+# seeds 1 and 2 of figure 5.6's jobs as seed 0 ran on the CPU with train.py (results/cpu-frozen-c6:
+# 256 steps per update, the learning rate decaying to 0 at 1,001,472 steps), beside it in the report
+CPU_EXPERIMENTS["cpu-frozen-c6-seeds"] = tuple(
+    dataclasses.replace(
+        job,
+        name=job.name.removeprefix("centipede_6-"),
+        total_steps=1_001_472,
+        seeds=2,
+        first_seed=1,
+        checkpoint_every=100,
+    )
+    for job in EXPERIMENTS["ch5-frozen"]
+)
 ALL_EXPERIMENTS = {**EXPERIMENTS, **CPU_EXPERIMENTS}
 
 

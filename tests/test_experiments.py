@@ -97,11 +97,11 @@ def test_unknown_experiment_is_named(capsys):
     assert "ch9-nothing" in capsys.readouterr().err
 
 
-def _job(folder, status, seeds, policy_kl=True, **record):
+def _job(folder, status, seeds, policy_kl=True, first_seed=0, **record):
     """A job's results as run.py writes them; each seed's rows are (env steps, return, k): approx_kl
     and clip_fraction k, policy_kl 2k (a column that runs before it was logged lack)."""
     folder.mkdir(parents=True)
-    for i, rows in enumerate(seeds):
+    for i, rows in enumerate(seeds, start=first_seed):
         header = "update,env_steps,mean_return,approx_kl,clip_fraction,mean_length,step_reward,entropy"
         lines = [header + (",policy_kl" if policy_kl else "")] + [
             f"{j},{s},{r},{k},{k},10,-1,80" + (f",{2 * k}" if policy_kl else "") for j, (s, r, k) in enumerate(rows)
@@ -190,18 +190,30 @@ def test_report_compares_the_cpu_frozen_set_runs(tmp_path):
     _job(
         cpu / "train-all", "partial", [[(s, -s / 10, 0.02) for s in range(256, 1536, 256)]], command=listed["train-all"]
     )
+    # seeds 1 and 2 from run.py cpu-frozen-c6-seeds: train-all's past its seed 0's 1,280 steps join it
+    # there; train-updater's, short of its 2,432, are listed under the table
+    later = results / report.CPU_FROZEN_SEEDS
+    more = _listed(report.CPU_FROZEN_SEEDS)
+    assert "--seeds 2 --total_steps 1001472 --seed 1 " in more["train-all"]  # seed 0's planned steps
+    seeds = [[(s, -s / 5 * k, 0.02) for s in range(256, 2048, 256)] for k in (1, 2)]  # returns 2x, 4x seed 0's
+    _job(later / "train-all", "partial", seeds, first_seed=1, command=more["train-all"])
+    _job(later / "train-updater", "partial", [[(128, 1.0, 0.01)]] * 2, first_seed=1, command=more["train-updater"])
     text = report.report(results, tmp_path / "docs" / "results.md")
     # columns in run.py's order (train-all first), compared at the shorter run's last update, 1,280
-    assert "| | train-all | train-updater |" in text
+    assert "| | train-all | train-updater |" in text and "| seeds | 3 | 1 |" in text
     assert "| frozen (initial values kept) | none | encoder, embedding, messages, decoder |" in text
     # no train-updater episode ended in the update at 1,280 (return NaN): the row shows its last
     # return before, at 1,152, which is also the only one in the last 10% of the steps (1,152-1,280)
-    assert "All at 1,280 env steps per seed" in text and "| episode return | -128.0 | 115.2 |" in text
-    assert "| episode return, mean of the last 10% of the steps | -128.0 | 115.2 |" in text
+    # train-all at 1,280: seeds -128, -256 and -512, mean -298.7, s.e. sqrt(((-170.7)^2 + 42.7^2 +
+    # 213.3^2) / 2 / 3) = 112.9 (its window, 1,152-1,280, holds only the update at 1,280)
+    assert "All at 1,280 env steps per seed" in text and "| episode return | -298.7 | 115.2 |" in text
+    assert "| episode return, mean of the last 10% of the steps | -298.7 (112.9) | 115.2 |" in text
+    assert "*partial*, not yet in the table: seeds 1 and 2 of train-updater at 128 of 1,000 env steps." in text
+    assert f"- `{more['train-all']}` (test, 1 s)" in text
     assert "| episode length (control steps) | 10.0 | 10.0 |" in text
     # clipped fraction at 1,280 and over 1,152 (0.01) and 1,280 (0.03)
     assert "| clipped fraction | 0.020 | 0.030 |" in text
-    assert "| clipped fraction, mean of the last 10% of the steps | 0.020 | 0.020 |" in text
+    assert "| clipped fraction, mean of the last 10% of the steps | 0.020 (0.000) | 0.020 |" in text  # 3 seeds
     assert f"- `{listed['train-all']}` (test, 1 s)" in text
     with pytest.raises(ValueError, match="sets no --policy.frozen"):
         report.frozen_groups("python train.py --preset snowflake-centipede20")
