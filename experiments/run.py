@@ -334,7 +334,7 @@ def run_job(exp: str, job: Job, args) -> dict:
     run_dir.mkdir(parents=True, exist_ok=True)
     started = time.time()
     budget = max(1.0, args.deadline - started)
-    print(f"[{exp}/{job.name}] {shlex.join(cmd[1:])}", flush=True)
+    print(f"[{exp}/{job.name}] {shown(cmd)}", flush=True)
     with open(run_dir / "train.log", "a" if resumed else "w") as log:  # a resumed job's log goes on
         rc = _train(cmd, log, budget, job_environment(args.parallel), stop_grace(run_dir) if resumed else None)
     seeds = seed_progress(run_dir)
