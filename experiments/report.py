@@ -575,7 +575,6 @@ def cpu_frozen(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[s
 CPU_TOPOLOGY = "cpu-topology-walker"  # results/CPU_TOPOLOGY/JOB: run.py's CPU-sized copies of figure 6.1's jobs
 CPU_TOPOLOGY_JOBS = tuple(job.name for job in CPU_EXPERIMENTS[CPU_TOPOLOGY])
 CPU_TOPOLOGY_SEEDS = "cpu-topology-walker-seeds"  # more seeds of those jobs, shown with them
-CPU_TOPOLOGY_SEED_JOBS = tuple(job.name for job in CPU_EXPERIMENTS[CPU_TOPOLOGY_SEEDS])
 
 
 def cpu_topology(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[str]:
@@ -648,7 +647,7 @@ def report(results: pathlib.Path, out: pathlib.Path) -> str:
         *cpu_jobs(results, CPU_FROZEN, CPU_FROZEN_JOBS),
         *cpu_jobs(results, CPU_FROZEN_SEEDS, CPU_FROZEN_JOBS),
         *cpu_jobs(results, CPU_TOPOLOGY, CPU_TOPOLOGY_JOBS),
-        *cpu_jobs(results, CPU_TOPOLOGY_SEEDS, CPU_TOPOLOGY_SEED_JOBS),
+        *cpu_jobs(results, CPU_TOPOLOGY_SEEDS, CPU_TOPOLOGY_JOBS),
     ]
     for job in [*(j for exp in jobs.values() for j in exp.values()), *cpu]:
         lines.append(f"- `{job.meta['command']}` ({job.meta['device']}, {job.meta['train_wall_s']:.0f} s)")
