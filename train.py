@@ -140,9 +140,20 @@ class _Update:
         return self.jitted(state)
 
 
-def run(config: config_lib.Config, run_dir: pathlib.Path, resume: bool, max_updates: int | None = None):
-    """Train until the run's total_steps (or `max_updates` more updates); returns the state
-    (with leading [devices, seeds] axes where there are several)."""
+def run(
+    config: config_lib.Config,
+    run_dir: pathlib.Path,
+    resume: bool,
+    max_updates: int | None = None,
+    stop_at_steps: int | None = None,
+):
+    """Train until the run's total_steps, or sooner: after `max_updates` more updates, or at the
+    first update that brings the run (counted from its start, across resumes) to `stop_at_steps`
+    env steps. Returns the state (with leading [devices, seeds] axes where there are several)."""
+    if max_updates is not None and max_updates < 0:
+        raise ValueError(f"--max-updates must be >= 0, got {max_updates}")
+    if stop_at_steps is not None and stop_at_steps < 1:
+        raise ValueError(f"--stop-at-steps must be positive, got {stop_at_steps}")
     amorph.xla_flags.use_compilation_cache()
     began = time.perf_counter()
     config = resolve_devices(config)
@@ -181,7 +192,7 @@ def run(config: config_lib.Config, run_dir: pathlib.Path, resume: bool, max_upda
         f"update compiled {compiled - initialised:.0f} s after that (it compiles while the state is built)",
         flush=True,
     )
-    state = _train(runner, update, state, loggers, managers, dirs, config.checkpoint_every, max_updates)
+    state = _train(runner, update, state, loggers, managers, dirs, config.checkpoint_every, max_updates, stop_at_steps)
     curves = [str(logger.plot()) for logger in loggers]
     newest = pathlib.Path(dirs[0]) / "checkpoints" / str(managers[0].latest_step())  # as the run folder was given
     print(f"learning curve: {', '.join(curves)}; checkpoint: {newest}")
@@ -197,9 +208,9 @@ def _save(runner, managers, dirs, state) -> None:
         checkpoint.save_portable(d, n, part)
 
 
-def _train(runner, update, state, loggers, managers, dirs, every: int, max_updates: int | None):
+def _train(runner, update, state, loggers, managers, dirs, every: int, max_updates: int | None, stop_at: int | None):
     """The update loop: log every update; checkpoint every `every` updates, at the end, and when
-    asked to stop (SIGTERM, Ctrl-C)."""
+    asked to stop (SIGTERM, Ctrl-C, `max_updates` done here, `stop_at` env steps reached)."""
     learner, seeds = runner.learner, len(runner.seeds)
     done_here = 0
     stop = _StopRequest()
@@ -207,6 +218,13 @@ def _train(runner, update, state, loggers, managers, dirs, every: int, max_updat
         while _updates(state) < learner.num_updates and (max_updates is None or done_here < max_updates):
             if stop.requested:
                 print(f"stopping on {stop.requested}: checkpoint at update {_updates(state)}", flush=True)
+                break
+            if stop_at is not None and _first(state.env_steps) >= stop_at:
+                print(
+                    f"stopping at {_first(state.env_steps):,} env steps (--stop-at-steps {stop_at:,}): "
+                    f"checkpoint at update {_updates(state)}; --resume goes on to the run's total_steps",
+                    flush=True,
+                )
                 break
             state, metrics = settled(update(state))
             done_here += 1
@@ -293,14 +311,15 @@ def main(argv=None) -> None:
             if changed:
                 raise ValueError(
                     f"--resume continues {args.resume} with the config it started with ({args.resume}/config.json), "
-                    f"which {', '.join(changed)} would change; leave them out (--max-updates may stay)"
+                    f"which {', '.join(changed)} would change; leave them out "
+                    "(--max-updates and --stop-at-steps may stay)"
                 )
             run_dir = pathlib.Path(args.resume)
             config = checkpoint.read_config(run_dir)
         else:
             config = config_lib.from_args(args)
             run_dir = pathlib.Path(args.run_dir or f"runs/{args.preset}-{config.seed}")
-        run(config, run_dir, resume=bool(args.resume), max_updates=args.max_updates)
+        run(config, run_dir, resume=bool(args.resume), max_updates=args.max_updates, stop_at_steps=args.stop_at_steps)
     except (ValueError, FileNotFoundError) as err:
         sys.exit(f"error: {err}")
 

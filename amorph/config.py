@@ -202,6 +202,13 @@ def parser(description: str) -> argparse.ArgumentParser:
     p.add_argument("--run-dir", default=None, help="where logs and checkpoints go (default runs/<preset>-<seed>)")
     p.add_argument("--resume", default=None, metavar="RUN_DIR", help="continue a stopped run from its checkpoint")
     p.add_argument("--max-updates", type=int, default=None, help="stop after this many updates in this process")
+    p.add_argument(
+        "--stop-at-steps",
+        type=int,
+        default=None,
+        metavar="N",
+        help="stop (with a checkpoint) once the run has taken N env steps in all, counted across resumes",
+    )
     for flag, kind, note in flags(Config):
         default = PRESETS["default"]
         for part in flag.split("."):

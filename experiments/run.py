@@ -5,6 +5,7 @@
     python experiments/run.py ch5-scaling --only snowflake-c20 --total-steps 2000000
     python experiments/run.py ch6-walker --parallel 2            # two jobs at once on one GPU
     python experiments/run.py ch6-walker --eval               # zero-shot tables of the policies as they are
+    python experiments/run.py cpu-frozen-c6-seeds --stop-at-steps 307200   # stop short, stay partial
     python experiments/report.py                              # docs/results.md from the results
 
 A job is one train.py run (three seeds vmapped in one jit) and the eval.py tables that belong to
@@ -331,6 +332,8 @@ def run_job(exp: str, job: Job, args) -> dict:
         if run_dir.exists():
             shutil.rmtree(run_dir)
         cmd, resumes, calls = planned, [], []
+    if args.stop_at_steps:  # a planned stop short of the job's steps: the job stays partial
+        cmd = [*cmd, "--stop-at-steps", str(args.stop_at_steps)]
     run_dir.mkdir(parents=True, exist_ok=True)
     started = time.time()
     budget = max(1.0, args.deadline - started)
@@ -341,6 +344,8 @@ def run_job(exp: str, job: Job, args) -> dict:
     done = min((_env_steps(c) for c in seeds), default=0)
     wall = round(time.time() - started, 1)
     call = {"date": datetime.date.today().isoformat(), "device": _device(), "wall_s": wall, "env_steps": done}
+    if args.stop_at_steps:
+        call["stop_at_steps"] = args.stop_at_steps
     calls = [*calls, call]
     meta = {
         "experiment": exp,
@@ -512,6 +517,13 @@ def main(argv=None) -> int:
     p.add_argument("--only", nargs="*", default=None, help="job names to run or pack (default: all)")
     p.add_argument("--budget-s", type=float, default=540.0, help="wall-clock budget of this invocation")
     p.add_argument("--total-steps", type=int, default=None, help="override the jobs' 1e7 steps (marked partial)")
+    p.add_argument(
+        "--stop-at-steps",
+        type=int,
+        default=None,
+        metavar="N",
+        help="stop each job at N env steps per seed (train.py --stop-at-steps), keeping it partial and resumable",
+    )
     p.add_argument("--scale", choices=["full", "smoke"], default="full")
     p.add_argument("--rerun", action="store_true", help="run finished jobs again")
     p.add_argument(
@@ -539,6 +551,8 @@ def main(argv=None) -> int:
                 run_dir = pathlib.Path("experiments/runs/full") / exp / job.name
                 print(f"{exp}/{job.name}: {shown(command(job, run_dir, job.total_steps, 'full'))}")
         return 0
+    if args.stop_at_steps is not None and args.stop_at_steps < 1:
+        p.error(f"--stop-at-steps must be positive, got {args.stop_at_steps}")
     args.deadline = time.time() + args.budget_s
     os.environ.setdefault("PYTHONUNBUFFERED", "1")
     if args.eval:

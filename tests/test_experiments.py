@@ -454,7 +454,7 @@ def test_a_job_keeps_its_record_in_its_run_folder_across_calls(tmp_path, monkeyp
     monkeypatch.setattr(run, "_device", lambda: "card")
     monkeypatch.setattr(run, "resumable", lambda job, run_dir, steps, scale: (run_dir / "seed_0").is_dir())
     monkeypatch.setattr(run, "_resume_kind", lambda run_dir: "checkpoint")
-    args = argparse.Namespace(scale="full", total_steps=None, deadline=time.time() + 60, parallel=1)
+    args = argparse.Namespace(scale="full", total_steps=None, deadline=time.time() + 60, parallel=1, stop_at_steps=None)
     job = run.EXPERIMENTS["ch5-scaling"][0]
     first = run.run_job("ch5-scaling", job, args)
     results = run.results_dir("ch5-scaling", job, "full")
@@ -478,13 +478,39 @@ def test_a_one_seed_job_is_recorded_from_the_run_folders_own_progress(tmp_path, 
         return 0
 
     monkeypatch.setattr(run, "_train", fake_train)
-    args = argparse.Namespace(scale="full", total_steps=800, deadline=time.time() + 60, parallel=1)
+    args = argparse.Namespace(scale="full", total_steps=800, deadline=time.time() + 60, parallel=1, stop_at_steps=None)
     job = run.CPU_EXPERIMENTS["cpu-topology-walker"][0]
     meta = run.run_job("cpu-topology-walker", job, args)
     assert meta["env_steps"] == 800 and meta["status"] == "finished"
     results = run.results_dir("cpu-topology-walker", job, "full")
     assert (results / "seed_0.csv").read_text().endswith("2,800,40\n")
     assert report.Job(results).final("steps_per_s")[0] == 40.0  # the last 10%: the update at 800
+
+
+def test_a_job_stopped_at_planned_steps_stays_partial(tmp_path, monkeypatch):
+    """--stop-at-steps reaches train.py on a fresh and a resumed call; the job, short of its
+    planned steps, stays partial (and resumable), and each call records where it was to stop."""
+    monkeypatch.setattr(run, "ROOT", tmp_path)
+    commands = []
+
+    def fake_train(cmd, log, budget, env=None, grace=None):
+        commands.append(cmd)
+        folder = tmp_path / cmd[cmd.index("--resume" if "--resume" in cmd else "--run-dir") + 1]
+        (folder / "progress.csv").write_text("update,env_steps,steps_per_s\n1,400,0\n")
+        return 0
+
+    monkeypatch.setattr(run, "_train", fake_train)
+    monkeypatch.setattr(run, "resumable", lambda job, run_dir, steps, scale: True)
+    monkeypatch.setattr(run, "_resume_kind", lambda run_dir: "checkpoint")
+    args = argparse.Namespace(scale="full", total_steps=800, deadline=time.time() + 60, parallel=1, stop_at_steps=400)
+    job = run.CPU_EXPERIMENTS["cpu-topology-walker"][0]
+    assert run.run_job("cpu-topology-walker", job, args)["status"] == "partial"
+    meta = run.run_job("cpu-topology-walker", job, args)
+    assert "--resume" in commands[1] and all(c[-2:] == ["--stop-at-steps", "400"] for c in commands)
+    assert meta["status"] == "partial" and [c["stop_at_steps"] for c in meta["calls"]] == [400, 400]
+    assert "--stop-at-steps" not in meta["command"]  # the job's plan is unchanged
+    with pytest.raises(SystemExit):
+        run.main(["cpu-topology-walker", "--stop-at-steps", "0"])
 
 
 def test_eval_of_a_partial_job_is_kept_and_marked_with_its_steps(tmp_path, monkeypatch):
@@ -537,7 +563,7 @@ def test_eval_of_a_partial_job_is_kept_and_marked_with_its_steps(tmp_path, monke
     monkeypatch.setattr(run, "_train", fake_train)
     monkeypatch.setattr(run, "resumable", lambda *a: True)
     monkeypatch.setattr(run, "_resume_kind", lambda run_dir: "checkpoint")
-    args = argparse.Namespace(scale="full", total_steps=1000, deadline=time.time() + 60, parallel=1)
+    args = argparse.Namespace(scale="full", total_steps=1000, deadline=time.time() + 60, parallel=1, stop_at_steps=None)
     later = run.run_job(exp, job, args)
     assert later["status"] == "partial" and later["evals"]["zero-shot"]["env_steps"] == 200
     # a run folder packed before the table was made (its record without it) keeps it too, from results/

@@ -196,6 +196,20 @@ def test_stop_and_resume_is_bit_identical(tmp_path):
     np.testing.assert_array_equal(a1, a2)
 
 
+def test_stop_at_steps_counts_the_whole_run_across_resumes(tmp_path, capsys):
+    """--stop-at-steps N ends the run at the first update that reaches N env steps in all (32 a
+    TINY update), with a checkpoint; a resume with the same N does nothing more, a larger one goes on."""
+    run_dir = tmp_path / "run"
+    first = train.run(TINY, run_dir, resume=False, stop_at_steps=1)
+    assert (int(first.update), int(first.env_steps)) == (1, 32)
+    assert checkpoint.manager(run_dir).latest_step() == 1
+    assert "stopping at 32 env steps (--stop-at-steps 1)" in capsys.readouterr().out
+    assert int(train.run(TINY, run_dir, resume=True, stop_at_steps=32).update) == 1
+    assert int(train.run(TINY, run_dir, resume=True, stop_at_steps=33).update) == 2
+    with pytest.raises(SystemExit, match=r"--stop-at-steps must be positive, got 0"):
+        train.main(["--resume", str(run_dir), "--stop-at-steps", "0"])
+
+
 def test_fresh_restored_and_updated_states_share_one_compiled_update(tmp_path):
     """A resumed run compiles its update once, as a fresh run does: a restored checkpoint holds
     leaves committed to the device and leaves that are not, and jit compiled every such mix anew
