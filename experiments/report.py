@@ -616,6 +616,34 @@ def cpu_topology(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list
     return lines
 
 
+CPU_WALKER = "cpu-walker-amorpheus"  # results/CPU_WALKER/amorpheus: Amorpheus at cpu-topology-walker's size
+CPU_WALKER_JOBS = tuple(job.name for job in CPU_EXPERIMENTS[CPU_WALKER])
+
+
+def cpu_walker(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[str]:
+    """Figure 6.4's comparison where the 2-core CPU can run it: `run.py cpu-walker-amorpheus`
+    (Amorpheus, three seeds) beside cpu-topology-walker's smp-morphology job (SMP on the walker's
+    own graph, with its later seeds), at the env steps both have reached."""
+    amorpheus = cpu_jobs(results, CPU_WALKER, CPU_WALKER_JOBS)
+    smp = {j.folder.name: j for j in cpu_jobs(results, CPU_TOPOLOGY, ("smp-morphology",))}
+    if not (amorpheus and smp):
+        return []
+    running = with_later_seeds(smp, results, CPU_TOPOLOGY_SEEDS)
+    jobs = {"Amorpheus": amorpheus[0], "SMP": smp["smp-morphology"]}
+    lines = [
+        "### Amorpheus and SMP on walker_7_main (2-core CPU)",
+        "",
+        "Figure 6.4's question at the size of the topology runs above: TD3 on walker_7_main alone, 8",
+        "environments, one gradient step per 4 environment steps, the thesis's warm-up and batch; Amorpheus",
+        "(`experiments/run.py cpu-walker-amorpheus`) beside the SMP job of the table above (its morphology",
+        "graph). The thesis trains both on all of walker++ at once, where Amorpheus beats SMP; one walker",
+        "tests only how well each learns a single body, not the multi-morphology setting itself.",
+        "",
+    ]
+    rows = [_planned_row(jobs, "planned steps"), _seeds_row(jobs)]
+    return lines + _compared(jobs, rows, 0, "cpu_walker", "walker_7_main", figures, rel) + _pending(running)
+
+
 def report(results: pathlib.Path, out: pathlib.Path) -> str:
     jobs = load(results)
     figures = out.parent / "media" / "results"
@@ -639,6 +667,7 @@ def report(results: pathlib.Path, out: pathlib.Path) -> str:
         *cpu_frozen(results, figures, rel),
         *chapter6(jobs["ch6-walker"], jobs["ch6-topology"], figures, rel),
         *cpu_topology(results, figures, rel),
+        *cpu_walker(results, figures, rel),
         "## Commands",
         "",
     ]
@@ -648,6 +677,7 @@ def report(results: pathlib.Path, out: pathlib.Path) -> str:
         *cpu_jobs(results, CPU_FROZEN_SEEDS, CPU_FROZEN_JOBS),
         *cpu_jobs(results, CPU_TOPOLOGY, CPU_TOPOLOGY_JOBS),
         *cpu_jobs(results, CPU_TOPOLOGY_SEEDS, CPU_TOPOLOGY_JOBS),
+        *cpu_jobs(results, CPU_WALKER, CPU_WALKER_JOBS),
     ]
     for job in [*(j for exp in jobs.values() for j in exp.values()), *cpu]:
         lines.append(f"- `{job.meta['command']}` ({job.meta['device']}, {job.meta['train_wall_s']:.0f} s)")

@@ -185,6 +185,11 @@ CPU_EXPERIMENTS: dict[str, tuple[Job, ...]] = {
         for kind, topology in _TOPOLOGY_JOBS
     ),
 }
+# figure 6.4's question (Amorpheus against SMP) on the same walker and budget as cpu-topology-walker,
+# whose smp-morphology job is the SMP side; three seeds vmapped in one run
+CPU_EXPERIMENTS["cpu-walker-amorpheus"] = (
+    dataclasses.replace(_walker("transformer", sized=_TD3_CPU), total_steps=100_000, checkpoint_every=10),
+)
 # seeds 1 and 2 of each of its jobs (vmapped in one run each), beside seed 0 in the report
 CPU_EXPERIMENTS["cpu-topology-walker-seeds"] = tuple(
     dataclasses.replace(job, seeds=2, first_seed=1) for job in CPU_EXPERIMENTS["cpu-topology-walker"]

@@ -36,12 +36,13 @@ def test_every_job_is_a_valid_config(exp, tmp_path):
             config = config_lib.from_args(args)
             assert config.algo == job.algo and config.seeds == job.seeds and config.seed == job.first_seed
             assert config.physics == "fast"
-    # the thesis's 3 seeds per job; on the CPU, seed 0 alone first, and a later job adds the others
+    # the thesis's 3 seeds per job; on the CPU, all at once or seed 0 alone first, and a later job
+    # adds the others
     for job in run.ALL_EXPERIMENTS[exp]:
         if exp not in run.CPU_EXPERIMENTS:
             assert (job.first_seed, job.seeds) == (0, run.SEEDS)
         elif job.first_seed == 0:
-            assert job.seeds == 1
+            assert job.seeds in (1, run.SEEDS)
         else:
             assert job.first_seed + job.seeds == run.SEEDS
 
@@ -279,6 +280,29 @@ def test_report_adds_the_seeds_run_again_to_their_job(tmp_path):
     # seeds 1 and 2 at seed 0's steps but short of the plan: the merged job is partial
     assert "| status | partial, 1,200 steps | finished, 1,600 steps |" in smp
     assert f"- `{more['smp-morphology']}` (2-core CPU, 9 s)" in text
+
+
+def test_report_compares_amorpheus_with_the_cpu_smp_run(tmp_path):
+    """`run.py cpu-walker-amorpheus` beside cpu-topology-walker's SMP on the morphology graph (with
+    its later seeds), at the steps both have reached."""
+    results = tmp_path / "results"
+    topology, more = _listed(report.CPU_TOPOLOGY), _listed(report.CPU_TOPOLOGY_SEEDS)
+    amorpheus = _listed(report.CPU_WALKER)["amorpheus"]
+    assert "--preset amorpheus-walker++ --morphologies walker_7_main" in amorpheus and "--seeds 3 " in amorpheus
+    _td3_job(results / report.CPU_TOPOLOGY / "smp-morphology", topology["smp-morphology"], 2000, {0: 0.2}, "finished")
+    _td3_job(results / report.CPU_TOPOLOGY_SEEDS / "smp-morphology", more["smp-morphology"], 2000, {1: 0.1, 2: 0.3})
+    assert "### Amorpheus and SMP" not in report.report(results, tmp_path / "docs" / "results.md")
+    _td3_job(results / report.CPU_WALKER / "amorpheus", amorpheus, 1200, {0: 0.4, 1: 0.5, 2: 0.6})
+    text = report.report(results, tmp_path / "docs" / "results.md")
+    section = text.split("### Amorpheus and SMP on walker_7_main")[1].split("## Commands")[0]
+    assert "All at 1,200 env steps per seed" in section and "| | Amorpheus | SMP |" in section
+    assert "| seeds | 3 | 3 |" in section
+    assert "| episode return | 600.0 | 240.0 |" in section  # 0.5 and 0.2 (mean slope) x 1,200
+    # windows 1,080-1,200: seeds 480/600/720 (s.e. 120 / sqrt(3)) and 240/120/360
+    assert "| episode return, mean of the last 10% of the steps | 600.0 (69.3) | 240.0 (69.3) |" in section
+    assert "| status | partial, 1,200 steps | partial, 2,000 steps |" in section
+    assert f"- `{amorpheus}` (2-core CPU, 9 s)" in text
+    assert (tmp_path / "docs" / "media" / "results" / "cpu_walker_return.png").stat().st_size > 0
 
 
 def test_a_job_run_from_a_later_seed_names_its_seeds_so(tmp_path):
