@@ -457,6 +457,13 @@ def test_config_parsers_built_in_threads_at_once():
     assert proc.returncode == 0, proc.stderr[-2000:]
 
 
+def _run_args(total_steps: int | None, stop_at_steps: int | None = None) -> argparse.Namespace:
+    """What run.main passes run_job: a full-scale call, one job at a time, a minute's budget."""
+    return argparse.Namespace(
+        scale="full", total_steps=total_steps, deadline=time.time() + 60, parallel=1, stop_at_steps=stop_at_steps
+    )
+
+
 def test_a_job_keeps_its_record_in_its_run_folder_across_calls(tmp_path, monkeypatch):
     """Each call's working tree may carry older results/ copies (a device re-sends the checkout):
     the job's record and log in its run folder decide how it goes on and add up over the calls."""
@@ -478,7 +485,7 @@ def test_a_job_keeps_its_record_in_its_run_folder_across_calls(tmp_path, monkeyp
     monkeypatch.setattr(run, "_device", lambda: "card")
     monkeypatch.setattr(run, "resumable", lambda job, run_dir, steps, scale: (run_dir / "seed_0").is_dir())
     monkeypatch.setattr(run, "_resume_kind", lambda run_dir: "checkpoint")
-    args = argparse.Namespace(scale="full", total_steps=None, deadline=time.time() + 60, parallel=1, stop_at_steps=None)
+    args = _run_args(None)
     job = run.EXPERIMENTS["ch5-scaling"][0]
     first = run.run_job("ch5-scaling", job, args)
     results = run.results_dir("ch5-scaling", job, "full")
@@ -502,7 +509,7 @@ def test_a_one_seed_job_is_recorded_from_the_run_folders_own_progress(tmp_path, 
         return 0
 
     monkeypatch.setattr(run, "_train", fake_train)
-    args = argparse.Namespace(scale="full", total_steps=800, deadline=time.time() + 60, parallel=1, stop_at_steps=None)
+    args = _run_args(800)
     job = run.CPU_EXPERIMENTS["cpu-topology-walker"][0]
     meta = run.run_job("cpu-topology-walker", job, args)
     assert meta["env_steps"] == 800 and meta["status"] == "finished"
@@ -511,7 +518,7 @@ def test_a_one_seed_job_is_recorded_from_the_run_folders_own_progress(tmp_path, 
     assert report.Job(results).final("steps_per_s")[0] == 40.0  # the last 10%: the update at 800
 
 
-def test_a_job_stopped_at_planned_steps_stays_partial(tmp_path, monkeypatch):
+def test_a_job_stopped_at_planned_steps_stays_partial(tmp_path, monkeypatch, capsys):
     """--stop-at-steps reaches train.py on a fresh and a resumed call; the job, short of its
     planned steps, stays partial (and resumable), and each call records where it was to stop."""
     monkeypatch.setattr(run, "ROOT", tmp_path)
@@ -526,7 +533,7 @@ def test_a_job_stopped_at_planned_steps_stays_partial(tmp_path, monkeypatch):
     monkeypatch.setattr(run, "_train", fake_train)
     monkeypatch.setattr(run, "resumable", lambda job, run_dir, steps, scale: True)
     monkeypatch.setattr(run, "_resume_kind", lambda run_dir: "checkpoint")
-    args = argparse.Namespace(scale="full", total_steps=800, deadline=time.time() + 60, parallel=1, stop_at_steps=400)
+    args = _run_args(800, stop_at_steps=400)
     job = run.CPU_EXPERIMENTS["cpu-topology-walker"][0]
     assert run.run_job("cpu-topology-walker", job, args)["status"] == "partial"
     meta = run.run_job("cpu-topology-walker", job, args)
@@ -535,6 +542,7 @@ def test_a_job_stopped_at_planned_steps_stays_partial(tmp_path, monkeypatch):
     assert "--stop-at-steps" not in meta["command"]  # the job's plan is unchanged
     with pytest.raises(SystemExit):
         run.main(["cpu-topology-walker", "--stop-at-steps", "0"])
+    assert "--stop-at-steps must be positive, got 0" in capsys.readouterr().err
 
 
 def test_eval_of_a_partial_job_is_kept_and_marked_with_its_steps(tmp_path, monkeypatch):
@@ -587,7 +595,7 @@ def test_eval_of_a_partial_job_is_kept_and_marked_with_its_steps(tmp_path, monke
     monkeypatch.setattr(run, "_train", fake_train)
     monkeypatch.setattr(run, "resumable", lambda *a: True)
     monkeypatch.setattr(run, "_resume_kind", lambda run_dir: "checkpoint")
-    args = argparse.Namespace(scale="full", total_steps=1000, deadline=time.time() + 60, parallel=1, stop_at_steps=None)
+    args = _run_args(1000)
     later = run.run_job(exp, job, args)
     assert later["status"] == "partial" and later["evals"]["zero-shot"]["env_steps"] == 200
     # a run folder packed before the table was made (its record without it) keeps it too, from results/
