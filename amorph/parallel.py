@@ -84,7 +84,13 @@ class Lifted:
         return device_mesh(self.devices)
 
     def _over_seeds(self, fn):
-        return jax.vmap(fn) if len(self.seeds) > 1 else fn
+        """`fn` (a learner's update) over the seeds axis. A learner that branches on its update
+        counter (`takes_counter`) gets it unbatched: every seed is at the same update."""
+        if len(self.seeds) == 1:
+            return fn
+        if getattr(self.learner, "takes_counter", False):
+            return lambda state: jax.vmap(fn, in_axes=(0, None))(state, state.update[0])
+        return jax.vmap(fn)
 
     def _init_device(self, device):
         keys = jnp.stack([jax.random.PRNGKey(s) for s in self.seeds])

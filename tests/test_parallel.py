@@ -18,6 +18,7 @@ import numpy as np
 import envs
 from amorph import xla_flags
 from amorph.algos.ppo import PPO, PPOConfig
+from amorph.algos.td3 import TD3, TD3Config
 from amorph.models import GraphSpec, PolicyConfig, make_policy
 from amorph.normalizer import Normalizer
 from amorph.parallel import DEVICE_AXIS, Lifted, _buffers, device_mesh, own_buffers, settled
@@ -48,6 +49,36 @@ def test_seeds_are_vmapped_and_independent():
     alone = Lifted(_bandit_ppo(1), seeds=[1], devices=1)
     single, step = alone.init(), alone.update()
     for _ in range(2):
+        single, _ = step(single)
+    for a, b in zip(jax.tree.leaves(runner.seed_slice(state, 1)), jax.tree.leaves(single), strict=True):
+        np.testing.assert_allclose(a, b, rtol=2e-4, atol=2e-5)
+
+
+def _bandit_td3(warmup: int):
+    env = ProbeEnv("bandit", envs.load("cheetah_2_back"), num_envs=8)
+    policy = make_policy(PolicyConfig(kind="transformer", topology="none", d_model=16), GraphSpec.from_env(env, "none"))
+    config = TD3Config(
+        num_envs=8, batch_size=16, warmup=warmup, replay_size=256, steps_per_update=2, updates_per_step=1 / 4
+    )
+    return TD3(env, policy, config, total_steps=10**4)
+
+
+def test_td3_seeds_skip_their_gradient_steps_during_warm_up():
+    """Over vmapped seeds the warm-up stays a cond on the one update counter (vmapped on the
+    seeds' own counters it becomes a select that runs the gradient steps too), and each seed
+    equals that seed trained alone, through the warm-up and after it."""
+    runner = Lifted(_bandit_td3(warmup=32), seeds=[0, 1], devices=1)  # 2 warm-up updates of 16 steps
+    state = runner.init()
+    assert "cond[" in str(jax.make_jaxpr(runner._over_seeds(runner.learner.update))(state))
+    assert "cond[" not in str(jax.make_jaxpr(jax.vmap(runner.learner.update))(state))
+    update = runner.update()
+    for _ in range(4):
+        state, _ = update(state)
+    rounds = runner.learner.rounds * runner.learner.config.policy_delay
+    np.testing.assert_array_equal(state.grad_steps, [3 * rounds] * 2)  # the second update is the first to learn
+    alone = Lifted(_bandit_td3(warmup=32), seeds=[1], devices=1)
+    single, step = alone.init(), alone.update()
+    for _ in range(4):
         single, _ = step(single)
     for a, b in zip(jax.tree.leaves(runner.seed_slice(state, 1)), jax.tree.leaves(single), strict=True):
         np.testing.assert_allclose(a, b, rtol=2e-4, atol=2e-5)

@@ -203,9 +203,9 @@ class TD3:
         return TD3State(params, params, opt_state, replay, env_state, k_run, zero, zero, zero)
 
     # ------------------------------------------------------------------------------- update
-    def _collect(self, state: TD3State, key):
+    def _collect(self, state: TD3State, counter, key):
         c = self.config
-        random_phase = state.update < self.warmup_updates
+        random_phase = counter < self.warmup_updates
 
         def one_step(env_state, key):
             k_noise, k_rand = jax.random.split(key)
@@ -293,10 +293,18 @@ class TD3:
         carry, metrics = jax.lax.scan(one_round, carry, keys, unroll=min(self.config.unroll, self.rounds))
         return carry, jax.tree.map(jnp.mean, metrics)
 
-    def update(self, state: TD3State) -> tuple[TD3State, dict]:
-        """One collect-store-train cycle; no gradient steps during warm-up."""
+    # The seeds of a run take their updates together, so `Lifted` passes the update counter once,
+    # unbatched, beside the seeds' states: the warm-up's cond on it then stays a branch under the
+    # vmap over seeds. On the seeds' own (batched) counters it would become a select that runs
+    # the gradient steps during warm-up too.
+    takes_counter = True
+
+    def update(self, state: TD3State, counter: jax.Array | None = None) -> tuple[TD3State, dict]:
+        """One collect-store-train cycle; no gradient steps during warm-up. `counter`: the update
+        counter where it is shared by several seeds' states (default: `state.update`)."""
+        counter = state.update if counter is None else counter
         key, k_collect, k_train = jax.random.split(state.key, 3)
-        env_state, (rows, done, final_return, final_length) = self._collect(state, k_collect)
+        env_state, (rows, done, final_return, final_length) = self._collect(state, counter, k_collect)
         replay = state.replay.add(rows)
 
         def train(carry):
@@ -306,7 +314,7 @@ class TD3:
             zero = jnp.zeros(())
             return carry, {"critic_loss": zero, "q": zero, "actor_loss": zero}
 
-        learning = state.update + 1 >= self.warmup_updates
+        learning = counter + 1 >= self.warmup_updates
         carry = (state.params, state.target, state.opt_state)
         (params, target, opt_state), metrics = jax.lax.cond(learning, train, skip, carry)
         metrics = pmean(metrics, self.axis_name)
