@@ -1,4 +1,5 @@
-"""bench/scaling.py's arithmetic by hand (the script itself runs train.py on a GPU host)."""
+"""bench/scaling.py's arithmetic by hand (the script itself runs train.py on a GPU host), and
+bench/actor_saturation.py on an actor of known output."""
 
 import pathlib
 import sys
@@ -29,3 +30,36 @@ def test_efficiency_and_time_to_steps():
     assert [r["efficiency"] for r in out] == pytest.approx([1.0, 0.9, 0.8])
     assert [r["time_to_steps_s"] for r in out] == pytest.approx([110.0, 12 + 1e4 / 180, 20 + 1e4 / 160])
     assert "| 2 | 180 | 0.90 | 12 s |" in scaling.table(out, 1e4)
+
+
+def test_actor_saturation_reads_the_output_before_its_tanh():
+    """An MLP actor whose kernels are zero outputs its last bias on every node: with every bias c,
+    the output before tanh is c, saturated (|tanh c| > 0.99) for c = 3 and not for c = 2; the
+    torso, which takes no action, is not counted."""
+    import actor_saturation  # noqa: PLC0415  (imports eval.py and JAX)
+    import jax  # noqa: PLC0415
+    import jax.numpy as jnp  # noqa: PLC0415
+
+    import envs  # noqa: PLC0415
+    from amorph.models import GraphSpec, PolicyConfig, make_policy  # noqa: PLC0415
+
+    env = envs.make(["cheetah_2_back"], num_envs=3)
+    policy = make_policy(PolicyConfig(kind="mlp", squash=True), GraphSpec.from_env(env))
+    obs = jax.jit(env.reset)(jax.random.PRNGKey(0)).obs
+    params = policy.init(jax.random.PRNGKey(1), obs)
+
+    def constant(c):
+        return jax.tree_util.tree_map_with_path(
+            lambda path, x: jnp.full_like(x, c) if "bias" in jax.tree_util.keystr(path) else jnp.zeros_like(x), params
+        )
+
+    limbs = int(obs.mask[0].sum()) - 1
+    assert actor_saturation.saturation(policy, constant(3.0), obs) == {
+        "actions": 3 * limbs,
+        "median_abs_before_tanh": 3.0,
+        "saturated_fraction": 1.0,
+    }
+    assert actor_saturation.saturation(policy, constant(-2.0), obs)["saturated_fraction"] == 0.0
+    with pytest.raises(ValueError, match="no tanh on its output"):
+        unsquashed = make_policy(PolicyConfig(kind="mlp", squash=False), GraphSpec.from_env(env))
+        actor_saturation.saturation(unsquashed, params, obs)
