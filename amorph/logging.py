@@ -10,8 +10,8 @@ import numpy as np
 
 
 class RunLogger:
-    """One run folder's logs. `losses` names the learner's scalar metrics to record; `shown` the
-    two of them on the progress line; `echo` False keeps the terminal quiet (multi-seed runs
+    """One run folder's logs. `losses` names the learner's scalar metrics to record; `shown` those
+    on the progress line; `echo` False keeps the terminal quiet (multi-seed runs
     print one line for all seeds with `line`). A resumed run keeps its CSV rows up to
     `from_update`, the update it resumed from; a CSV written with other columns (an older
     version's) is rewritten with these, a column it lacked left empty (nan)."""
@@ -137,7 +137,7 @@ def _episode_stat(x: float, width: int) -> str:
 
 def line(row: dict, shown: tuple[str, ...], note: str = "") -> str:
     """The progress line: update, steps, steps/s, mean return and episode length, reward per step,
-    two loss metrics."""
+    the learner's shown metrics."""
     text = (
         f"update {row['update']:5d}  steps {row['env_steps']:>10,d}  {row['steps_per_s']:9.0f} steps/s  "
         f"return {_episode_stat(row['mean_return'], 9)}  length {_episode_stat(row['mean_length'], 6)}  "

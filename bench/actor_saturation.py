@@ -7,7 +7,8 @@ For each run folder (one seed; its newest checkpoint or portable export) the pol
 same parameters are applied without the output's tanh. One JSON line per run folder: the median
 |output before tanh| over actuated nodes, and the fraction of actions with |action| > 0.99. An
 actor whose outputs sit far out on the tanh (|output| of 10 gives a slope of 8e-9) gets almost
-no gradient from its critic and stays where it is, whatever the critic learns.
+no gradient from its critic and stays where it is, whatever the critic learns. (train.py logs
+the same fraction over each update's actor batches as `saturated_actions`.)
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent.parent))  # eval.
 import eval as evaluation  # noqa: E402
 from amorph import checkpoint  # noqa: E402
 from amorph.algos.common import action_mask  # noqa: E402
+from amorph.algos.td3 import saturated_fraction  # noqa: E402
 from amorph.models import make_policy  # noqa: E402
 
 
@@ -37,13 +39,12 @@ def saturation(policy, params, obs) -> dict:
     if not policy.config.squashed:
         raise ValueError(f"the {policy.config.kind} policy has no tanh on its output")
     unsquashed = make_policy(dataclasses.replace(policy.config, squash=False), policy.spec)
-    real = np.asarray(action_mask(policy.spec, obs))
-    action = np.asarray(policy.apply(params, obs)[0])[real]
-    before = np.asarray(unsquashed.apply(params, obs)[0])[real]
+    real = action_mask(policy.spec, obs)
+    before = np.asarray(unsquashed.apply(params, obs)[0])[np.asarray(real)]
     return {
         "actions": int(real.sum()),
         "median_abs_before_tanh": round(float(np.median(np.abs(before))), 3),
-        "saturated_fraction": round(float(np.mean(np.abs(action) > 0.99)), 3),
+        "saturated_fraction": round(float(saturated_fraction(policy.apply(params, obs)[0], real)), 3),
     }
 
 

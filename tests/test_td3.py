@@ -14,7 +14,7 @@ import envs
 import train
 from amorph import checkpoint
 from amorph.algos.ppo import PPO, PPOConfig
-from amorph.algos.td3 import TD3, TD3Config, critic_loss, td3_targets
+from amorph.algos.td3 import TD3, TD3Config, critic_loss, saturated_fraction, td3_targets
 from amorph.config import Config
 from amorph.models import GraphSpec, PolicyConfig, make_policy
 from envs.probes import ProbeEnv
@@ -34,6 +34,13 @@ def test_critic_loss_by_hand_ignores_padding():
     q = jnp.array([[[2.0, 3.0], [3.0, 99.0]], [[1.0, 1.0], [3.0, -5.0]]])
     mask = jnp.array([[True, True], [True, False]])
     np.testing.assert_allclose(float(critic_loss(q, targets, mask)), 1.25, rtol=1e-6)
+
+
+def test_saturated_fraction_by_hand_ignores_padding():
+    # Real actions 0.995, -1.0, 0.5, 0.2, -0.99 (0.999 is padding): two beyond 0.99 of five.
+    action = jnp.array([[0.995, -1.0, 0.5], [0.2, 0.999, -0.99]])
+    mask = jnp.array([[True, True, True], [True, False, True]])
+    np.testing.assert_allclose(float(saturated_fraction(action, mask)), 0.4, rtol=1e-6)
 
 
 def _probe(kind, num_envs=64):
@@ -56,7 +63,8 @@ def test_td3_finds_the_bandit_optimum():
         num_envs=64, batch_size=128, warmup=64, replay_size=4096, steps_per_update=4, updates_per_step=1 / 16, lr=1e-3
     )
     learner = TD3(env, policy, config, total_steps=10**6)
-    state, _ = _train(learner, 150)
+    state, metrics = _train(learner, 150)
+    assert float(metrics["saturated_actions"]) < 0.05  # the optimum lies within ±0.6
     obs = env.reset(jax.random.PRNGKey(5)).obs
     action = learner.actor(state.params["policy"], obs)
     err = np.asarray(jnp.abs(action - env.target(obs.nodes)))[:, np.asarray(env.actuated)]
@@ -74,6 +82,24 @@ def test_td3_unrolled_gradient_loop_gives_the_same_parameters():
         state, _ = _train(TD3(env, policy, dataclasses.replace(config, unroll=unroll), total_steps=10**5), 2)
         params.append(state.params)
     jax.tree.map(lambda a, b: np.testing.assert_allclose(a, b, rtol=1e-4, atol=2e-5), *params)  # fusion rounding
+
+
+def test_td3_logs_a_saturated_actor():
+    """An actor whose kernels are zero and output bias 10 puts every action at tanh(10): its
+    update's saturated_actions is 1 (the actor step's batch, before that step moves it)."""
+    env = _probe("bandit", num_envs=8)
+    policy = make_policy(PolicyConfig(kind="transformer", topology="none", d_model=16), GraphSpec.from_env(env, "none"))
+    learner = TD3(
+        env, policy, TD3Config(num_envs=8, batch_size=16, warmup=8, replay_size=256, steps_per_update=4), 10**5
+    )
+    state = learner.init(jax.random.PRNGKey(0))
+    pinned = jax.tree_util.tree_map_with_path(
+        lambda path, x: jnp.full_like(x, 10.0) if "bias" in jax.tree_util.keystr(path) else jnp.zeros_like(x),
+        state.params["policy"],
+    )
+    state = state.replace(params={**state.params, "policy": pinned})
+    _, metrics = jax.jit(learner.update)(state)
+    assert float(metrics["saturated_actions"]) == 1.0
 
 
 def test_ppo_finds_the_bandit_optimum():
@@ -117,7 +143,12 @@ def test_td3_stop_and_resume_is_bit_identical(tmp_path, capsys):
     assert int(resumed.update) == 4 and int(resumed.grad_steps) == int(straight.grad_steps) > 0
     for a, b in zip(jax.tree.leaves(straight), jax.tree.leaves(resumed), strict=True):
         np.testing.assert_array_equal(a, b)
-    assert (tmp_path / "split" / "progress.csv").read_text().splitlines()[0].endswith("critic_loss,actor_loss,q")
+    assert (
+        (tmp_path / "split" / "progress.csv")
+        .read_text()
+        .splitlines()[0]
+        .endswith("critic_loss,actor_loss,q,saturated_actions")
+    )
     assert "compiles anew" not in capsys.readouterr().out  # fresh and restored states run the program compiled ahead
     shutil.copytree(tmp_path / "carried", tmp_path / "lean")
     carried = train.run(checkpoint.read_config(tmp_path / "carried"), tmp_path / "carried", resume=True)

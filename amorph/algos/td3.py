@@ -121,6 +121,12 @@ def critic_loss(q, targets, mask):
     return jax.vmap(lambda qi: masked_mean(jnp.square(qi - targets), mask).mean())(q).sum()
 
 
+def saturated_fraction(action: jax.Array, mask: jax.Array, bound: float = 0.99) -> jax.Array:
+    """The fraction of the real actions (`mask`) whose magnitude is beyond `bound`."""
+    mask = mask.astype(jnp.float32)
+    return ((jnp.abs(action) > bound) * mask).sum() / jnp.maximum(mask.sum(), 1.0)
+
+
 def _raw_features(obs: GraphObs) -> GraphObs:
     return obs
 
@@ -129,8 +135,11 @@ class TD3:
     """Binds an environment batch, a policy and a config into init / update functions (see module
     docstring; data parallelism as in amorph.algos.common)."""
 
-    LOSSES = ("critic_loss", "actor_loss", "q")  # logged per update
-    SHOWN = ("critic_loss", "q")  # on the progress line
+    # logged per update; saturated_actions: the fraction of the actor step's actions beyond 0.99 in
+    # magnitude, where a tanh actor passes its critic's gradient on at a slope below 0.02 (one whose
+    # every action sits there stops learning: see bench/actor_saturation.py)
+    LOSSES = ("critic_loss", "actor_loss", "q", "saturated_actions")
+    SHOWN = ("critic_loss", "q", "saturated_actions")  # on the progress line
 
     def __init__(
         self,
@@ -273,10 +282,11 @@ class TD3:
         obs = jax.tree.map(lambda x: x[-1], obs)
 
         def actor_loss(pi_params):
-            q, real = self.q(params["q"], obs, self.actor(pi_params, obs))
-            return -masked_mean(q[0], real).mean()
+            action = self.actor(pi_params, obs)
+            q, real = self.q(params["q"], obs, action)
+            return -masked_mean(q[0], real).mean(), action
 
-        loss, grads = jax.value_and_grad(actor_loss)(params["policy"])
+        (loss, action), grads = jax.value_and_grad(actor_loss, has_aux=True)(params["policy"])
         grads = pmean(grads, self.axis_name)
         updates, pi_opt = opts["policy"].update(grads, opt_state["policy"], params["policy"])
         params = {**params, "policy": optax.apply_updates(params["policy"], updates)}
@@ -284,6 +294,7 @@ class TD3:
         target = jax.tree.map(lambda t, p: (1 - tau) * t + tau * p, target, params)
         metrics = jax.tree.map(jnp.mean, metrics)
         metrics["actor_loss"] = loss
+        metrics["saturated_actions"] = saturated_fraction(action, action_mask(self.policy.spec, obs))
         return (params, target, {**opt_state, "policy": pi_opt}), metrics
 
     def train(self, replay: Replay, carry, key):
@@ -312,7 +323,7 @@ class TD3:
 
         def skip(carry):
             zero = jnp.zeros(())
-            return carry, {"critic_loss": zero, "q": zero, "actor_loss": zero}
+            return carry, {name: zero for name in self.LOSSES}
 
         learning = counter + 1 >= self.warmup_updates
         carry = (state.params, state.target, state.opt_state)
