@@ -72,8 +72,11 @@ def test_td3_seeds_skip_their_gradient_steps_during_warm_up():
     assert "cond[" in str(jax.make_jaxpr(runner._over_seeds(runner.learner.update))(state))
     assert "cond[" not in str(jax.make_jaxpr(jax.vmap(runner.learner.update))(state))
     update = runner.update()
+    losses = []
     for _ in range(4):
-        state, _ = update(state)
+        state, metrics = update(state)
+        losses.append(np.asarray(metrics["critic_loss"]))
+    assert np.isnan(losses[0]).all() and np.isfinite(losses[1:]).all()  # no gradient step, no loss logged
     rounds = runner.learner.rounds * runner.learner.config.policy_delay
     np.testing.assert_array_equal(state.grad_steps, [3 * rounds] * 2)  # the second update is the first to learn
     alone = Lifted(_bandit_td3(warmup=32), seeds=[1], devices=1)

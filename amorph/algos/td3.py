@@ -321,9 +321,8 @@ class TD3:
         def train(carry):
             return self.train(replay, carry, k_train)
 
-        def skip(carry):
-            zero = jnp.zeros(())
-            return carry, {name: zero for name in self.LOSSES}
+        def skip(carry):  # no gradient step, so no loss to log: nan (the CSV's "nan", no TensorBoard point)
+            return carry, {name: jnp.full((), jnp.nan) for name in self.LOSSES}
 
         learning = counter + 1 >= self.warmup_updates
         carry = (state.params, state.target, state.opt_state)
