@@ -10,6 +10,7 @@ os.environ.setdefault("JAX_PLATFORMS", "cpu")
 os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering (eval.py --video)
 
 import jax  # noqa: E402
+import jax.numpy as jnp  # noqa: E402
 import pytest  # noqa: E402
 
 _CACHE = pathlib.Path(tempfile.gettempdir()) / "amorph-test-jax-cache"
@@ -56,4 +57,13 @@ def tiny_config():
         checkpoint_every=1,
         policy=PolicyConfig(kind="mlp"),
         ppo=PPOConfig(num_envs=2, rollout=16, epochs=2, minibatches=2),
+    )
+
+
+def constant_output(params, c: float):
+    """`params` with every kernel 0 and every bias `c`: a network that outputs c wherever its last
+    layer is a biased dense one, whatever its input."""
+    return jax.tree_util.tree_map_with_path(
+        lambda path, x: jnp.full_like(x, c) if "bias" in jax.tree_util.keystr(path) else jnp.zeros_like(x),
+        params,
     )

@@ -38,7 +38,7 @@ def test_actor_saturation_reads_the_output_before_its_tanh():
     torso, which takes no action, is not counted."""
     import actor_saturation  # noqa: PLC0415  (imports eval.py and JAX)
     import jax  # noqa: PLC0415
-    import jax.numpy as jnp  # noqa: PLC0415
+    from conftest import constant_output  # noqa: PLC0415
 
     import envs  # noqa: PLC0415
     from amorph.models import GraphSpec, PolicyConfig, make_policy  # noqa: PLC0415
@@ -48,18 +48,13 @@ def test_actor_saturation_reads_the_output_before_its_tanh():
     obs = jax.jit(env.reset)(jax.random.PRNGKey(0)).obs
     params = policy.init(jax.random.PRNGKey(1), obs)
 
-    def constant(c):
-        return jax.tree_util.tree_map_with_path(
-            lambda path, x: jnp.full_like(x, c) if "bias" in jax.tree_util.keystr(path) else jnp.zeros_like(x), params
-        )
-
     limbs = int(obs.mask[0].sum()) - 1
-    assert actor_saturation.saturation(policy, constant(3.0), obs) == {
+    assert actor_saturation.saturation(policy, constant_output(params, 3.0), obs) == {
         "actions": 3 * limbs,
         "median_abs_before_tanh": 3.0,
         "saturated_fraction": 1.0,
     }
-    assert actor_saturation.saturation(policy, constant(-2.0), obs)["saturated_fraction"] == 0.0
+    assert actor_saturation.saturation(policy, constant_output(params, -2.0), obs)["saturated_fraction"] == 0.0
     with pytest.raises(ValueError, match="no tanh on its output"):
         unsquashed = make_policy(PolicyConfig(kind="mlp", squash=False), GraphSpec.from_env(env))
         actor_saturation.saturation(unsquashed, params, obs)

@@ -8,6 +8,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
+from conftest import constant_output
 from flax import serialization
 
 import envs
@@ -93,11 +94,7 @@ def test_td3_logs_a_saturated_actor():
         env, policy, TD3Config(num_envs=8, batch_size=16, warmup=8, replay_size=256, steps_per_update=4), 10**5
     )
     state = learner.init(jax.random.PRNGKey(0))
-    pinned = jax.tree_util.tree_map_with_path(
-        lambda path, x: jnp.full_like(x, 10.0) if "bias" in jax.tree_util.keystr(path) else jnp.zeros_like(x),
-        state.params["policy"],
-    )
-    state = state.replace(params={**state.params, "policy": pinned})
+    state = state.replace(params={**state.params, "policy": constant_output(state.params["policy"], 10.0)})
     _, metrics = jax.jit(learner.update)(state)
     assert float(metrics["saturated_actions"]) == 1.0
 

@@ -123,8 +123,7 @@ def critic_loss(q, targets, mask):
 
 def saturated_fraction(action: jax.Array, mask: jax.Array, bound: float = 0.99) -> jax.Array:
     """The fraction of the real actions (`mask`) whose magnitude is beyond `bound`."""
-    mask = mask.astype(jnp.float32)
-    return ((jnp.abs(action) > bound) * mask).sum() / jnp.maximum(mask.sum(), 1.0)
+    return masked_mean((jnp.abs(action) > bound).astype(jnp.float32), mask, axis=None)
 
 
 def _raw_features(obs: GraphObs) -> GraphObs:

@@ -89,7 +89,8 @@ class MLP(nn.Module):
         return x
 
 
-def masked_mean(x: jax.Array, mask: jax.Array, axis: int = -1) -> jax.Array:
-    """Mean of x over `axis` where mask is True (x and mask broadcast); 0 where nothing is real."""
+def masked_mean(x: jax.Array, mask: jax.Array, axis: int | None = -1) -> jax.Array:
+    """Mean of x over `axis` (None: all of it) where mask is True (x and mask broadcast); 0 where
+    nothing is real."""
     mask = mask.astype(x.dtype)
     return (x * mask).sum(axis) / jnp.maximum(mask.sum(axis), 1.0)
