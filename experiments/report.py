@@ -449,6 +449,7 @@ CPU_BATCH_JOBS = (  # the columns' order
     "mlp-c6-b2048-e256",
     "snowflake-c6-b2048",
     "nervenet-c6-b2048",
+    "mlp-c6-b512",
     "snowflake-c6-b512",
     "nervenet-c6-b512",
 )
@@ -480,7 +481,7 @@ def _seeds_row(jobs: dict[str, Job]) -> str:
 def cpu_batch(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[str]:
     """The batch question of the section above on centipede_6, where a 2-core CPU can run it: the
     thesis's 2,048 steps per update against the GPU jobs' 32,768, the three policies at 2,048, and
-    Snowflake (appendix A.2's batch for this size) and NerveNet at 512 (one seed per setting)."""
+    the three policies at 512, appendix A.2's batch for Snowflake at this size (one seed per setting)."""
     settings = {j: cpu_setting(j.meta["command"]) for j in cpu_jobs(results)}
     jobs = {label: j for j, (label, _) in settings.items()}
     if not jobs:
