@@ -443,6 +443,7 @@ def minibatch(jobs_by_exp: dict[str, dict[str, Job]], figures: pathlib.Path, rel
 
 
 CPU_BATCH = "cpu-batch-c6"  # results/CPU_BATCH/JOB: train.py runs on the development CPU, one seed each
+CPU_BATCH_SEEDS = "cpu-batch-c6-seeds"  # run.py's seeds 1 and 2 of the jobs at 512 steps per update, shown with them
 CPU_BATCH_JOBS = (  # the columns' order
     "mlp-c6-b2048",
     "mlp-c6-b32768",
@@ -482,23 +483,27 @@ def cpu_batch(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[st
     """The batch question of the section above on centipede_6, where a 2-core CPU can run it: the
     thesis's 2,048 steps per update against the GPU jobs' 32,768, the three policies at 2,048, and
     the three policies at 512, appendix A.2's batch for Snowflake at this size (one seed per setting)."""
-    settings = {j: cpu_setting(j.meta["command"]) for j in cpu_jobs(results)}
+    by_name = {j.folder.name: j for j in cpu_jobs(results)}
+    running = with_later_seeds(by_name, results, CPU_BATCH_SEEDS)
+    settings = {j: cpu_setting(j.meta["command"]) for j in by_name.values()}
     jobs = {label: j for j, (label, _) in settings.items()}
     if not jobs:
         return []
     lines = [
-        "### Steps per update and policies on centipede_6 (2-core CPU, one seed per setting)",
+        "### Steps per update and policies on centipede_6 (2-core CPU)",
         "",
         "The same question on a robot small enough for the development CPU, run with train.py (commands",
         "below; minibatches of 256, of 64 at 512 steps per update; 10 epochs; the learning rate decays linearly",
-        "to 0 at the planned steps).",
+        "to 0 at the planned steps). One seed per setting; seeds 1 and 2 of a job at 512 steps per update,",
+        "where `experiments/run.py cpu-batch-c6-seeds` has trained them as far as its seed 0, are shown with it.",
         "",
     ]
     rows = [
         "| steps per update | " + " | ".join(f"{steps:,}" for _, steps in settings.values()) + " |",
         _planned_row(jobs),
+        _seeds_row(jobs),
     ]
-    return lines + _compared(jobs, rows, 16, "cpu_batch_c6", "centipede_6", figures, rel)
+    return lines + _compared(jobs, rows, 16, "cpu_batch_c6", "centipede_6", figures, rel) + _pending(running)
 
 
 def cpu_jobs(results: pathlib.Path, experiment: str = CPU_BATCH, names=CPU_BATCH_JOBS) -> list[Job]:

@@ -207,6 +207,14 @@ CPU_EXPERIMENTS["cpu-frozen-c6-seeds"] = tuple(
     )
     for job in EXPERIMENTS["ch5-frozen"]
 )
+# seeds 1 and 2 of the three policies at 512 steps per update on centipede_6 (results/cpu-batch-c6: seed 0
+# of each with train.py, stopped at update 698), vmapped in one run each
+CPU_EXPERIMENTS["cpu-batch-c6-seeds"] = tuple(
+    dataclasses.replace(
+        _centipede(kind, 6, envs=64, suffix="-b512"), total_steps=1_001_472, seeds=2, first_seed=1, checkpoint_every=200
+    )
+    for kind in ("mlp", "snowflake", "nervenet")
+)
 ALL_EXPERIMENTS = {**EXPERIMENTS, **CPU_EXPERIMENTS}
 
 

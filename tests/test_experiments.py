@@ -175,6 +175,30 @@ def test_report_compares_the_cpu_batch_runs_at_their_common_steps(tmp_path):
     assert (tmp_path / "docs" / "media" / "results" / "cpu_batch_c6_entropy.png").stat().st_size > 0
 
 
+def test_report_adds_the_later_seeds_of_the_cpu_batch_runs(tmp_path):
+    results = tmp_path / "results"
+    more = _listed(report.CPU_BATCH_SEEDS)
+    # seed 0's settings: the three policies at 64 environments x 8 steps, seeds 1 and 2 after it
+    assert set(more) == {"mlp-c6-b512", "snowflake-c6-b512", "nervenet-c6-b512"}
+    for command in more.values():
+        assert "--ppo.num_envs 64 --ppo.rollout 8 --ppo.minibatches 8 --seeds 2 --total_steps 1001472 --seed 1" in command
+    mlp = more["mlp-c6-b512"].replace("--seeds 2", "--seeds 1").replace(" --seed 1", "")
+    snowflake = more["snowflake-c6-b512"].replace("--seeds 2", "--seeds 1").replace(" --seed 1", "")
+    cpu, later = results / report.CPU_BATCH, results / report.CPU_BATCH_SEEDS
+    _job(cpu / "mlp-c6-b512", "partial", [[(s, s / 100, 0.01) for s in range(512, 5120, 512)]], command=mlp)
+    _job(cpu / "snowflake-c6-b512", "partial", [[(s, 1.0, 0.01) for s in range(512, 5120, 512)]], command=snowflake)
+    # the MLP's seeds 1 and 2 reached seed 0's 4,608 steps and join it (returns 2x and 3x seed 0's);
+    # Snowflake's, at 1,024, are listed under the table
+    seeds = [[(s, k * s / 100, 0.01) for s in range(512, 5120, 512)] for k in (2, 3)]
+    _job(later / "mlp-c6-b512", "partial", seeds, first_seed=1, command=more["mlp-c6-b512"])
+    _job(later / "snowflake-c6-b512", "partial", [[(512, 1.0, 0.01), (1024, 1.0, 0.01)]] * 2, first_seed=1)
+    text = report.report(results, tmp_path / "docs" / "results.md")
+    assert "| | MLP, 64 envs x 8 steps | Snowflake, 64 envs x 8 steps |" in text and "| seeds | 3 | 1 |" in text
+    # at 4,608 steps: seeds 46.08, 92.16, 138.24, mean 92.16; Snowflake 1.0
+    assert "All at 4,608 env steps per seed" in text and "| episode return | 92.2 | 1.0 |" in text
+    assert "*partial*, not yet in the table: seeds 1 and 2 of snowflake-c6-b512 at 1,024 of 1,000 env steps." in text
+
+
 def test_report_compares_the_cpu_frozen_set_runs(tmp_path):
     results = tmp_path / "results"
     cpu = results / report.CPU_FROZEN
