@@ -482,7 +482,8 @@ def _seeds_row(jobs: dict[str, Job]) -> str:
 def cpu_batch(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[str]:
     """The batch question of the section above on centipede_6, where a 2-core CPU can run it: the
     thesis's 2,048 steps per update against the GPU jobs' 32,768, the three policies at 2,048, and
-    the three policies at 512, appendix A.2's batch for Snowflake at this size (one seed per setting)."""
+    the three policies at 512, appendix A.2's batch for Snowflake at this size (one seed per setting,
+    with the seeds 1 and 2 of `run.py cpu-batch-c6-seeds` once they reach its steps)."""
     by_name = {j.folder.name: j for j in cpu_jobs(results)}
     running = with_later_seeds(by_name, results, CPU_BATCH_SEEDS)
     settings = {j: cpu_setting(j.meta["command"]) for j in by_name.values()}

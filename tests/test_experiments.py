@@ -180,8 +180,8 @@ def test_report_adds_the_later_seeds_of_the_cpu_batch_runs(tmp_path):
     more = _listed(report.CPU_BATCH_SEEDS)
     # seed 0's settings: the three policies at 64 environments x 8 steps, seeds 1 and 2 after it
     assert set(more) == {"mlp-c6-b512", "snowflake-c6-b512", "nervenet-c6-b512"}
-    for command in more.values():
-        assert "--ppo.num_envs 64 --ppo.rollout 8 --ppo.minibatches 8 --seeds 2 --total_steps 1001472 --seed 1" in command
+    settings = "--ppo.num_envs 64 --ppo.rollout 8 --ppo.minibatches 8 --seeds 2 --total_steps 1001472 --seed 1"
+    assert all(settings in command for command in more.values())
     mlp = more["mlp-c6-b512"].replace("--seeds 2", "--seeds 1").replace(" --seed 1", "")
     snowflake = more["snowflake-c6-b512"].replace("--seeds 2", "--seeds 1").replace(" --seed 1", "")
     cpu, later = results / report.CPU_BATCH, results / report.CPU_BATCH_SEEDS
