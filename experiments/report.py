@@ -94,9 +94,10 @@ class Job:
         ev = self.meta.get("evals", {}).get(name, {})
         if not self.eval_partial(name) or "env_steps" not in ev:
             return None
+        episodes = f"{ev['episodes']} episodes per seed and robot, " if "episodes" in ev else ""
         return (
             f"{self.folder.name}: policies at {ev['env_steps']:,} of {self.meta['planned_steps']:,} env steps per "
-            f"seed, evaluated in {ev['wall_s']:.0f} s ({ev['device']}, {ev['date']})"
+            f"seed, {episodes}evaluated in {ev['wall_s']:.0f} s ({ev['device']}, {ev['date']})"
         )
 
     def eval(self, name: str) -> dict | None:

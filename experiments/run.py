@@ -5,6 +5,7 @@
     python experiments/run.py ch5-scaling --only snowflake-c20 --total-steps 2000000
     python experiments/run.py ch6-walker --parallel 2            # two jobs at once on one GPU
     python experiments/run.py ch6-walker --eval               # zero-shot tables of the policies as they are
+    python experiments/run.py ch5-scaling --only snowflake-c20 --eval --eval-episodes 5   # a quick one
     python experiments/run.py cpu-frozen-c6-seeds --stop-at-steps 307200   # stop short, stay partial
     python experiments/report.py                              # docs/results.md from the results
 
@@ -409,7 +410,7 @@ def _evaluate(job: Job, seeds: list[pathlib.Path], results: pathlib.Path, args) 
     steps = min(_env_steps(c) for c in seeds)
     for ev in job.evals:
         out = results / f"eval-{ev.name}"
-        episodes = ("--episodes", "2" if args.scale == "smoke" else "100")
+        episodes = ("--episodes", str(2 if args.scale == "smoke" else args.eval_episodes))
         # paths relative to ROOT (eval.py runs there), so that its table and log name no machine's paths
         ecmd = [sys.executable, "eval.py", *(str(p.parent.relative_to(ROOT)) for p in seeds), *ev.args, *episodes]
         ecmd += ["--out", str(out.relative_to(ROOT))]
@@ -429,6 +430,7 @@ def _evaluate(job: Job, seeds: list[pathlib.Path], results: pathlib.Path, args) 
             "device": _device(),
             "date": datetime.date.today().isoformat(),
             "env_steps": steps,
+            "episodes": int(episodes[1]),
         }
     return evals
 
@@ -544,6 +546,13 @@ def main(argv=None) -> int:
         action="store_true",
         help="instead of training, run the jobs' eval.py tables on their run folders as they stand (partial too)",
     )
+    p.add_argument(
+        "--eval-episodes",
+        type=int,
+        default=100,
+        metavar="N",
+        help="episodes per seed and morphology in the eval.py tables (fewer for a quick table on a CPU)",
+    )
     p.add_argument("--pack", metavar="TGZ", help="write the run folders without checkpoints to TGZ and exit")
     p.add_argument(
         "--parallel", type=int, default=1, help="jobs run at once, sharing the GPU (for jobs too small to fill it)"
@@ -551,6 +560,8 @@ def main(argv=None) -> int:
     args = p.parse_args(argv)
     if args.parallel < 1:
         p.error(f"--parallel must be >= 1, got {args.parallel}")
+    if args.eval_episodes < 1:
+        p.error(f"--eval-episodes must be >= 1, got {args.eval_episodes}")
     if args.pack:
         pack(pathlib.Path(args.pack), args.scale, only=args.only)
         return 0

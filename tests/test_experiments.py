@@ -599,6 +599,13 @@ def test_eval_of_a_partial_job_is_kept_and_marked_with_its_steps(tmp_path, monke
     assert meta["evals"]["zero-shot"]["env_steps"] == 200 and meta["evals"]["zero-shot"]["exit"] == 0
     results = run.results_dir(exp, job, "full")
     assert json.loads((results / "meta.json").read_text()) == meta
+    # a quicker table: fewer episodes, passed to eval.py and recorded beside the table
+    assert run.main([exp, "--only", job.name, "--eval", "--eval-episodes", "5"]) == 0
+    assert seen[1][seen[1].index("--episodes") + 1] == "5"
+    meta = json.loads((run_dir / run.JOB_RECORD).read_text())
+    assert meta["evals"]["zero-shot"]["episodes"] == 5
+    with pytest.raises(SystemExit):
+        run.main([exp, "--eval", "--eval-episodes", "0"])
 
     # the report: marked partial, with the steps the policies had
     meta.update(command="python train.py ...", device="card", date="2026-12-17", train_wall_s=1.0, env_steps=200)
@@ -607,7 +614,8 @@ def test_eval_of_a_partial_job_is_kept_and_marked_with_its_steps(tmp_path, monke
         (results / f"seed_{seed}.csv").write_text("update,env_steps,mean_return\n1,100,10\n2,200,20\n")
     text = report.report(tmp_path / "experiments/results", tmp_path / "docs" / "results.md")
     assert "| walker_3_main | 120 (7) *partial* |" in text
-    assert "*partial*: amorpheus: policies at 200 of 1,000 env steps per seed, evaluated in" in text
+    note = "*partial*: amorpheus: policies at 200 of 1,000 env steps per seed, 5 episodes per seed and robot, evaluated"
+    assert note in text
 
     # a later call that leaves the job partial keeps the table
     def fake_train(cmd, log, budget, env=None, grace=None):
