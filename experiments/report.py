@@ -178,6 +178,34 @@ def _plot_curves(groups: dict[str, Job], metric: str, title: str, path: pathlib.
     plt.close(fig)
 
 
+def _plot_transfer(evals: dict[str, dict], partial: dict[str, bool], path: pathlib.Path):
+    """Figure 5.8: zero-shot return (error bar: standard error over seeds) against the size of the
+    robot evaluated, one line per policy; rows named `NAME_<size>` in each eval.py table."""
+    import matplotlib  # noqa: PLC0415
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt  # noqa: PLC0415
+
+    fig, ax = plt.subplots(figsize=(5, 3.4))
+    for label, rows in evals.items():
+        sized = sorted((int(name.rsplit("_", 1)[1]), row) for name, row in rows.items())
+        sizes = [n for n, _ in sized]
+        means = [row["mean_return"] for _, row in sized]
+        errors = [row["standard_error"] for _, row in sized]
+        ax.errorbar(
+            sizes, means, yerr=errors, marker="o", capsize=3, label=label + (" (partial)" if partial[label] else "")
+        )
+    ax.set_title("trained on centipede_20, zero-shot (figure 5.8)")
+    ax.set_xlabel("centipede size evaluated")
+    ax.set_ylabel("episode return")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 _CONTINUED = {  # how a resume continued (run.py's record) -> what the status table says
     "checkpoint": "from its checkpoint",
     PORTABLE: "from its export, fresh environments",
@@ -278,6 +306,12 @@ def chapter5(jobs: dict[str, Job], figures: pathlib.Path, rel: str) -> list[str]
                 + " |"
             )
         lines += _partial_evals([jobs[f"{k}-c20"].eval_note("transfer") for k in evals])
+        _plot_transfer(
+            {KINDS[k]: e for k, e in evals.items()},
+            {KINDS[k]: jobs[f"{k}-c20"].eval_partial("transfer") for k in evals},
+            figures / "fig5_8_transfer.png",
+        )
+        lines += ["", f"![transfer]({rel}/fig5_8_transfer.png)"]
     else:
         lines.append("Not run yet (runs after the centipede_20 jobs finish).")
     return lines + [""]

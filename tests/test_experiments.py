@@ -130,6 +130,13 @@ def test_report_final_returns_by_hand(tmp_path):
     _job(results / "ch5-scaling" / "mlp-c20", "partial", [rows(100, 100)], resumes=resumes, calls=[{}] * 4)
     early = [(s, s / 10, 0.1) for s in range(100, 600, 100)]  # partial at 500 steps: return 50 there
     _job(results / "ch5-minibatch" / "snowflake-c20-mb2048", "partial", [early, early])
+    transfer = results / "ch5-scaling" / "snowflake-c20" / "eval-transfer"
+    transfer.mkdir()
+    table = [
+        {"morphology": f"centipede_{n}", "mean_return": r, "standard_error": 5.0, "mean_length": 9.0}
+        for n, r in ((6, 12.0), (20, 900.0))
+    ]
+    (transfer / "eval.json").write_text(json.dumps({"results": table}))
     job = report.Job(results / "ch5-scaling" / "snowflake-c20")
     mean, se, n = job.final("mean_return")
     # Per-seed means 20, 60, 40 -> mean 40, s.e. = std([20, 60, 40], ddof=1) / sqrt(3) = 20 / sqrt(3).
@@ -143,6 +150,9 @@ def test_report_final_returns_by_hand(tmp_path):
     # s.e. of one seed is undefined: none shown; KL is Table 5.1's, policy_kl (2 x approx_kl here)
     assert "| 20 | 40 (12) | 100 *partial* | — | 0.400 (0.000) | 0.400 *partial* | — | 0.044 / 0.123 |" in text
     assert (tmp_path / "docs" / "media" / "results" / "fig5_7_c20.png").stat().st_size > 0
+    # figure 5.8: the finished job's transfer table, not marked partial, and its plot
+    assert "| centipede_6 | 12 (5), 9 steps |" in text and "| centipede_20 | 900 (5), 9 steps |" in text
+    assert (tmp_path / "docs" / "media" / "results" / "fig5_8_transfer.png").stat().st_size > 0
     # the minibatch-2,048 job and the thesis's batch (ch5-scaling) compared where both have been: 500
     # steps (snowflake-c20's return is 0 there)
     assert "All at 500 env steps per seed" in text and "| episode return | 50.0 | 0.0 |" in text
