@@ -149,26 +149,22 @@ def moving_mean(y: np.ndarray, fraction: float) -> np.ndarray:
     return (total[ends] - total[starts]) / (ends - starts)
 
 
-def _plot_curves(groups: dict[str, Job], metric: str, title: str, path: pathlib.Path, ylabel: str, smooth: float = 0.0):
-    """Mean over seeds (band: standard error) of `metric` per job; with `smooth`, each seed's curve
-    is first a moving mean over that fraction of its updates (the title says so)."""
+def _axes():
+    """A new figure and its axes, in the size every plot of the page takes, drawn off-screen."""
     import matplotlib  # noqa: PLC0415
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt  # noqa: PLC0415
 
-    fig, ax = plt.subplots(figsize=(5, 3.4))
-    if smooth:
-        title += f"\n(moving mean over {smooth:.0%} of the updates)"
-    for label, job in groups.items():
-        curves = [(x, moving_mean(y, smooth)) for x, y in job.curves(metric)] if smooth else job.curves(metric)
-        if not curves:
-            continue
-        steps, mean, se = group_curve(curves)
-        line = ax.plot(steps, mean, label=label + (" (partial)" if job.partial else ""))[0]
-        ax.fill_between(steps, mean - se, mean + se, color=line.get_color(), alpha=0.2)
+    return plt.subplots(figsize=(5, 3.4))
+
+
+def _save(fig, ax, title: str, xlabel: str, ylabel: str, path: pathlib.Path):
+    """Labels, grid and legend on `ax`, then `fig` written to `path` and closed."""
+    import matplotlib.pyplot as plt  # noqa: PLC0415
+
     ax.set_title(title)
-    ax.set_xlabel("environment steps")
+    ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
@@ -178,15 +174,26 @@ def _plot_curves(groups: dict[str, Job], metric: str, title: str, path: pathlib.
     plt.close(fig)
 
 
+def _plot_curves(groups: dict[str, Job], metric: str, title: str, path: pathlib.Path, ylabel: str, smooth: float = 0.0):
+    """Mean over seeds (band: standard error) of `metric` per job; with `smooth`, each seed's curve
+    is first a moving mean over that fraction of its updates (the title says so)."""
+    fig, ax = _axes()
+    if smooth:
+        title += f"\n(moving mean over {smooth:.0%} of the updates)"
+    for label, job in groups.items():
+        curves = [(x, moving_mean(y, smooth)) for x, y in job.curves(metric)] if smooth else job.curves(metric)
+        if not curves:
+            continue
+        steps, mean, se = group_curve(curves)
+        line = ax.plot(steps, mean, label=label + (" (partial)" if job.partial else ""))[0]
+        ax.fill_between(steps, mean - se, mean + se, color=line.get_color(), alpha=0.2)
+    _save(fig, ax, title, "environment steps", ylabel, path)
+
+
 def _plot_transfer(evals: dict[str, dict], partial: dict[str, bool], path: pathlib.Path):
     """Figure 5.8: zero-shot return (error bar: standard error over seeds) against the size of the
     robot evaluated, one line per policy; rows named `NAME_<size>` in each eval.py table."""
-    import matplotlib  # noqa: PLC0415
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt  # noqa: PLC0415
-
-    fig, ax = plt.subplots(figsize=(5, 3.4))
+    fig, ax = _axes()
     for label, rows in evals.items():
         sized = sorted((int(name.rsplit("_", 1)[1]), row) for name, row in rows.items())
         sizes = [n for n, _ in sized]
@@ -195,15 +202,9 @@ def _plot_transfer(evals: dict[str, dict], partial: dict[str, bool], path: pathl
         ax.errorbar(
             sizes, means, yerr=errors, marker="o", capsize=3, label=label + (" (partial)" if partial[label] else "")
         )
-    ax.set_title("trained on centipede_20, zero-shot (figure 5.8)")
-    ax.set_xlabel("centipede size evaluated")
-    ax.set_ylabel("episode return")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _save(
+        fig, ax, "trained on centipede_20, zero-shot (figure 5.8)", "centipede size evaluated", "episode return", path
+    )
 
 
 _CONTINUED = {  # how a resume continued (run.py's record) -> what the status table says
