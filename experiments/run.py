@@ -410,9 +410,10 @@ def _evaluate(job: Job, seeds: list[pathlib.Path], results: pathlib.Path, args) 
     steps = min(_env_steps(c) for c in seeds)
     for ev in job.evals:
         out = results / f"eval-{ev.name}"
-        episodes = ("--episodes", str(2 if args.scale == "smoke" else args.eval_episodes))
+        episodes = 2 if args.scale == "smoke" else args.eval_episodes
         # paths relative to ROOT (eval.py runs there), so that its table and log name no machine's paths
-        ecmd = [sys.executable, "eval.py", *(str(p.parent.relative_to(ROOT)) for p in seeds), *ev.args, *episodes]
+        ecmd = [sys.executable, "eval.py", *(str(p.parent.relative_to(ROOT)) for p in seeds), *ev.args]
+        ecmd += ["--episodes", str(episodes)]
         ecmd += ["--out", str(out.relative_to(ROOT))]
         t0 = time.time()
         left = max(1.0, args.deadline - t0)
@@ -430,7 +431,7 @@ def _evaluate(job: Job, seeds: list[pathlib.Path], results: pathlib.Path, args) 
             "device": _device(),
             "date": datetime.date.today().isoformat(),
             "env_steps": steps,
-            "episodes": int(episodes[1]),
+            "episodes": episodes,
         }
     return evals
 
