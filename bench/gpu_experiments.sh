@@ -4,7 +4,7 @@
 # Reads, where present, experiments/resume.tgz (committed: the partial jobs' run folders without
 # checkpoints, i.e. logs, job records and portable exports, TD3's lean) and
 # .carry/jaxcache.tgz.part-* (the compilation cache, carried within a session where the working
-# tree leaves room: a call carries 64 MiB in all, the wheels 23 MB of it). Writes
+# tree leaves room: a call carries 64 MiB in all, the wheels 17 MB of it). Writes
 # OUT/runs.tgz.part-* (15 MB each: a file that comes back holds at most 16 MiB), OUT/results.tgz
 # (experiments/results) and, where the whole still fits what comes back (8 files, 64 MiB), the
 # cache in 15 MB parts. Then, here,
