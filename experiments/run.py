@@ -379,7 +379,7 @@ def run_job(exp: str, job: Job, args) -> dict:
         "evals": _earlier_evals(results, before) if resumed else {},  # `--eval`s of the policies so far
     }
     if meta["status"] == "finished":
-        meta["evals"] = _evaluate(job, seeds, results, args)
+        meta["evals"] = _merge_evals(meta["evals"], _evaluate(job, seeds, results, args))
     record.write_text(json.dumps(meta, indent=2) + "\n")
     results.mkdir(parents=True, exist_ok=True)
     for csv in seeds:
@@ -401,6 +401,20 @@ def _earlier_evals(results: pathlib.Path, before: dict) -> dict:
         if ev.get("env_steps", 0) > evals[name].get("env_steps", 0):
             evals[name] = ev
     return evals
+
+
+def _merge_evals(kept: dict, ran: dict) -> dict:
+    """The records of the tables just run over those kept, except where one failed (an exit code
+    other than 0, or "timeout") and a table made earlier stands: its eval.json is what results/
+    holds, so its record stays, and the failure is noted on it as `failed_later`."""
+    merged = dict(kept)
+    for name, ev in ran.items():
+        earlier = kept.get(name, {})
+        if ev["exit"] != 0 and earlier.get("exit") == 0:
+            merged[name] = {**earlier, "failed_later": {k: ev[k] for k in ("exit", "wall_s", "date", "env_steps")}}
+        else:
+            merged[name] = ev
+    return merged
 
 
 def _evaluate(job: Job, seeds: list[pathlib.Path], results: pathlib.Path, args) -> dict:
@@ -448,14 +462,16 @@ def evaluate_now(exp: str, job: Job, args) -> dict | None:
     results = results_dir(exp, job, args.scale)
     meta = json.loads(record.read_text())
     ran = _evaluate(job, seeds, results, args)
-    meta["evals"] = {**meta.get("evals", {}), **ran}
+    meta["evals"] = _merge_evals(meta.get("evals", {}), ran)
     record.write_text(json.dumps(meta, indent=2) + "\n")
     results.mkdir(parents=True, exist_ok=True)
     shutil.copy(record, results / "meta.json")
     for name, ev in ran.items():
+        kept = meta["evals"][name]
         print(
             f"[{exp}/{job.name}] eval {name}: exit {ev['exit']}, {ev['wall_s']:.0f} s, "
-            f"policies at {ev['env_steps']:,} env steps per seed",
+            f"policies at {ev['env_steps']:,} env steps per seed"
+            + (f"; the table of {kept['env_steps']:,} steps stands" if kept is not ev else ""),
             flush=True,
         )
     return meta

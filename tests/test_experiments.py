@@ -616,6 +616,21 @@ def test_eval_of_a_partial_job_is_kept_and_marked_with_its_steps(tmp_path, monke
     assert meta["evals"]["zero-shot"]["episodes"] == 5
     with pytest.raises(SystemExit):
         run.main([exp, "--eval", "--eval-episodes", "0"])
+    # a later table that fails (here: out of time) leaves the earlier one's record, noting the failure
+    for seed in range(run.SEEDS):
+        (run_dir / f"seed_{seed}" / "progress.csv").write_text("update,env_steps,steps_per_s\n1,100,0\n2,250,50\n")
+
+    def out_of_time(cmd, **kwargs):
+        raise run.subprocess.TimeoutExpired(cmd, kwargs["timeout"])
+
+    monkeypatch.setattr(run.subprocess, "run", out_of_time)
+    assert run.main([exp, "--only", job.name, "--eval"]) == 0
+    kept = json.loads((run_dir / run.JOB_RECORD).read_text())["evals"]["zero-shot"]
+    assert kept["exit"] == 0 and kept["env_steps"] == 200 and kept["episodes"] == 5
+    assert kept["failed_later"]["exit"] == "timeout" and kept["failed_later"]["env_steps"] == 250
+    assert run._merge_evals({}, {"t": {"exit": 1}}) == {"t": {"exit": 1}}  # nothing earlier: the failure stands
+    for seed in range(run.SEEDS):
+        (run_dir / f"seed_{seed}" / "progress.csv").write_text("update,env_steps,steps_per_s\n1,100,0\n2,200,50\n")
 
     # the report: marked partial, with the steps the policies had
     meta.update(command="python train.py ...", device="card", date="2026-12-17", train_wall_s=1.0, env_steps=200)
