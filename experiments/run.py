@@ -462,7 +462,7 @@ def evaluate_now(exp: str, job: Job, args) -> dict | None:
     results = results_dir(exp, job, args.scale)
     meta = json.loads(record.read_text())
     ran = _evaluate(job, seeds, results, args)
-    meta["evals"] = _merge_evals(meta.get("evals", {}), ran)
+    meta["evals"] = _merge_evals(_earlier_evals(results, meta), ran)  # results/ may hold a later table
     record.write_text(json.dumps(meta, indent=2) + "\n")
     results.mkdir(parents=True, exist_ok=True)
     shutil.copy(record, results / "meta.json")

@@ -616,21 +616,6 @@ def test_eval_of_a_partial_job_is_kept_and_marked_with_its_steps(tmp_path, monke
     assert meta["evals"]["zero-shot"]["episodes"] == 5
     with pytest.raises(SystemExit):
         run.main([exp, "--eval", "--eval-episodes", "0"])
-    # a later table that fails (here: out of time) leaves the earlier one's record, noting the failure
-    for seed in range(run.SEEDS):
-        (run_dir / f"seed_{seed}" / "progress.csv").write_text("update,env_steps,steps_per_s\n1,100,0\n2,250,50\n")
-
-    def out_of_time(cmd, **kwargs):
-        raise run.subprocess.TimeoutExpired(cmd, kwargs["timeout"])
-
-    monkeypatch.setattr(run.subprocess, "run", out_of_time)
-    assert run.main([exp, "--only", job.name, "--eval"]) == 0
-    kept = json.loads((run_dir / run.JOB_RECORD).read_text())["evals"]["zero-shot"]
-    assert kept["exit"] == 0 and kept["env_steps"] == 200 and kept["episodes"] == 5
-    assert kept["failed_later"]["exit"] == "timeout" and kept["failed_later"]["env_steps"] == 250
-    assert run._merge_evals({}, {"t": {"exit": 1}}) == {"t": {"exit": 1}}  # nothing earlier: the failure stands
-    for seed in range(run.SEEDS):
-        (run_dir / f"seed_{seed}" / "progress.csv").write_text("update,env_steps,steps_per_s\n1,100,0\n2,200,50\n")
 
     # the report: marked partial, with the steps the policies had
     meta.update(command="python train.py ...", device="card", date="2026-12-17", train_wall_s=1.0, env_steps=200)
@@ -658,6 +643,46 @@ def test_eval_of_a_partial_job_is_kept_and_marked_with_its_steps(tmp_path, monke
     # a run folder packed before the table was made (its record without it) keeps it too, from results/
     (run_dir / run.JOB_RECORD).write_text(json.dumps({**later, "evals": {}}))
     assert run.run_job(exp, job, args)["evals"]["zero-shot"]["env_steps"] == 200
+
+
+def test_a_failed_eval_leaves_the_earlier_tables_record(tmp_path, monkeypatch):
+    """An eval table that fails or runs out of time leaves the record of the table made earlier
+    (whose eval.json results/ still holds), noting the failure; with no earlier table it stands."""
+    monkeypatch.setattr(run, "ROOT", tmp_path)
+    monkeypatch.setattr(run, "_device", lambda: "card")
+    exp, job = "ch6-walker", run.EXPERIMENTS["ch6-walker"][0]
+    run_dir = tmp_path / "experiments/runs/full" / exp / job.name
+    for seed in range(run.SEEDS):
+        (run_dir / f"seed_{seed}").mkdir(parents=True)
+        (run_dir / f"seed_{seed}" / "progress.csv").write_text("update,env_steps,steps_per_s\n1,100,0\n2,250,50\n")
+    good = {
+        "exit": 0,
+        "wall_s": 9.0,
+        "args": [],
+        "device": "card",
+        "date": "2026-12-19",
+        "env_steps": 200,
+        "episodes": 5,
+    }
+    record = {"status": "partial", "planned_steps": 1000, "evals": {"zero-shot": good}, "calls": []}
+    (run_dir / run.JOB_RECORD).write_text(json.dumps(record))
+    results = run.results_dir(exp, job, "full")
+    results.mkdir(parents=True)
+    (results / "meta.json").write_text(json.dumps(record))
+
+    def out_of_time(cmd, **kwargs):
+        raise run.subprocess.TimeoutExpired(cmd, kwargs["timeout"])
+
+    monkeypatch.setattr(run.subprocess, "run", out_of_time)
+    assert run.main([exp, "--only", job.name, "--eval"]) == 0
+    kept = json.loads((run_dir / run.JOB_RECORD).read_text())["evals"]["zero-shot"]
+    assert {k: kept[k] for k in good} == good
+    assert kept["failed_later"]["exit"] == "timeout" and kept["failed_later"]["env_steps"] == 250
+    # the same where the run folder's record lacks the table (packed before it was made): results/ has it
+    (run_dir / run.JOB_RECORD).write_text(json.dumps({**record, "evals": {}}))
+    assert run.main([exp, "--only", job.name, "--eval"]) == 0
+    assert json.loads((run_dir / run.JOB_RECORD).read_text())["evals"]["zero-shot"]["exit"] == 0
+    assert run._merge_evals({}, {"t": {"exit": 1}}) == {"t": {"exit": 1}}  # nothing earlier: the failure stands
 
 
 def test_an_eval_cell_shows_the_episode_length_where_the_table_has_it():
