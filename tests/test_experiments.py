@@ -579,16 +579,22 @@ def test_a_job_stopped_at_planned_steps_stays_partial(tmp_path, monkeypatch, cap
     assert "--stop-at-steps must be positive, got 0" in capsys.readouterr().err
 
 
-def test_eval_of_a_partial_job_is_kept_and_marked_with_its_steps(tmp_path, monkeypatch):
-    """`run.py --eval` runs a job's tables on its run folder as it stands; the record keeps the
-    steps the policies had, a later partial call keeps the tables, and the report marks them."""
+def _walker_run_folder(tmp_path, monkeypatch, steps: int):
+    """The ch6-walker job's run folder under a temporary root, its seeds logged to `steps` env steps."""
     monkeypatch.setattr(run, "ROOT", tmp_path)
     monkeypatch.setattr(run, "_device", lambda: "card")
     exp, job = "ch6-walker", run.EXPERIMENTS["ch6-walker"][0]
     run_dir = tmp_path / "experiments/runs/full" / exp / job.name
     for seed in range(run.SEEDS):
         (run_dir / f"seed_{seed}").mkdir(parents=True)
-        (run_dir / f"seed_{seed}" / "progress.csv").write_text("update,env_steps,steps_per_s\n1,100,0\n2,200,50\n")
+        (run_dir / f"seed_{seed}" / "progress.csv").write_text(f"update,env_steps,steps_per_s\n1,100,0\n2,{steps},50\n")
+    return exp, job, run_dir
+
+
+def test_eval_of_a_partial_job_is_kept_and_marked_with_its_steps(tmp_path, monkeypatch):
+    """`run.py --eval` runs a job's tables on its run folder as it stands; the record keeps the
+    steps the policies had, a later partial call keeps the tables, and the report marks them."""
+    exp, job, run_dir = _walker_run_folder(tmp_path, monkeypatch, 200)
     record = {"status": "partial", "planned_steps": 1000, "evals": {}, "calls": []}
     (run_dir / run.JOB_RECORD).write_text(json.dumps(record))
     seen = []
@@ -648,13 +654,7 @@ def test_eval_of_a_partial_job_is_kept_and_marked_with_its_steps(tmp_path, monke
 def test_a_failed_eval_leaves_the_earlier_tables_record(tmp_path, monkeypatch):
     """An eval table that fails or runs out of time leaves the record of the table made earlier
     (whose eval.json results/ still holds), noting the failure; with no earlier table it stands."""
-    monkeypatch.setattr(run, "ROOT", tmp_path)
-    monkeypatch.setattr(run, "_device", lambda: "card")
-    exp, job = "ch6-walker", run.EXPERIMENTS["ch6-walker"][0]
-    run_dir = tmp_path / "experiments/runs/full" / exp / job.name
-    for seed in range(run.SEEDS):
-        (run_dir / f"seed_{seed}").mkdir(parents=True)
-        (run_dir / f"seed_{seed}" / "progress.csv").write_text("update,env_steps,steps_per_s\n1,100,0\n2,250,50\n")
+    exp, job, run_dir = _walker_run_folder(tmp_path, monkeypatch, 250)
     good = {
         "exit": 0,
         "wall_s": 9.0,
