@@ -471,7 +471,7 @@ def evaluate_now(exp: str, job: Job, args) -> dict | None:
         print(
             f"[{exp}/{job.name}] eval {name}: exit {ev['exit']}, {ev['wall_s']:.0f} s, "
             f"policies at {ev['env_steps']:,} env steps per seed"
-            + (f"; the table of {kept['env_steps']:,} steps stands" if kept is not ev else ""),
+            + (f"; the table of {kept['env_steps']:,} steps stands" if "failed_later" in kept else ""),
             flush=True,
         )
     return meta
