@@ -406,7 +406,8 @@ def _earlier_evals(results: pathlib.Path, before: dict) -> dict:
 def _merge_evals(kept: dict, ran: dict) -> dict:
     """The records of the tables just run over those kept, except where one failed (an exit code
     other than 0, or "timeout") and a table made earlier stands: its eval.json is what results/
-    holds, so its record stays, and the failure is noted on it as `failed_later`."""
+    holds (beside its eval.log; the failed one writes eval-failed.log), so its record stays, and the
+    failure is noted on it as `failed_later`."""
     merged = dict(kept)
     for name, ev in ran.items():
         earlier = kept.get(name, {})
@@ -434,8 +435,10 @@ def _evaluate(job: Job, seeds: list[pathlib.Path], results: pathlib.Path, args) 
         try:
             proc = subprocess.run(ecmd, check=False, cwd=ROOT, capture_output=True, text=True, timeout=left)
             erc = proc.returncode
-            (out / "eval.log").parent.mkdir(parents=True, exist_ok=True)
-            (out / "eval.log").write_text(proc.stdout + proc.stderr)
+            # a failed table leaves the eval.json of an earlier one, and the log that goes with it
+            log = out / ("eval.log" if erc == 0 else "eval-failed.log")
+            log.parent.mkdir(parents=True, exist_ok=True)
+            log.write_text(proc.stdout + proc.stderr)
         except subprocess.TimeoutExpired:
             erc = "timeout"
         evals[ev.name] = {

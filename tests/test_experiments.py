@@ -682,6 +682,16 @@ def test_a_failed_eval_leaves_the_earlier_tables_record(tmp_path, monkeypatch):
     (run_dir / run.JOB_RECORD).write_text(json.dumps({**record, "evals": {}}))
     assert run.main([exp, "--only", job.name, "--eval"]) == 0
     assert json.loads((run_dir / run.JOB_RECORD).read_text())["evals"]["zero-shot"]["exit"] == 0
+    # a table that exits with an error: its log goes beside the earlier table's, which stays
+    table = results / "eval-zero-shot"
+    table.mkdir()
+    (table / "eval.log").write_text("the earlier table")
+    monkeypatch.setattr(run.subprocess, "run", lambda cmd, **kw: run.subprocess.CompletedProcess(cmd, 1, "", "boom"))
+    assert run.main([exp, "--only", job.name, "--eval"]) == 0
+    kept = json.loads((run_dir / run.JOB_RECORD).read_text())["evals"]["zero-shot"]
+    assert kept["exit"] == 0 and kept["failed_later"]["exit"] == 1
+    assert (table / "eval.log").read_text() == "the earlier table"
+    assert (table / "eval-failed.log").read_text() == "boom"
     assert run._merge_evals({}, {"t": {"exit": 1}}) == {"t": {"exit": 1}}  # nothing earlier: the failure stands
 
 
