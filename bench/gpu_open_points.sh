@@ -1,13 +1,25 @@
 #!/usr/bin/env bash
-# The GPU measurements still open (bench/RESULTS.md), as one device call writing as it goes:
-#   bench/gpu_open_points.sh            (under the device's per-call limit; OUT is the result folder)
-# centipede_20 env-only at 768 environments: the chapter 5 jobs' batch since they moved to the
-# thesis's 2,048 steps per update (3 seeds x 256 environments), the env-only rate their training
-# throughput is compared with (issue 4's 60% target). 3,072 environments, the batch before, were
-# measured on 2026-12-16 (sixth attempt); the sweep's other sizes are in bench/RESULTS.md.
+# The GPU measurement still open (bench/RESULTS.md), as one short device call writing as it goes:
+#   bench/gpu_open_points.sh            (about 5 minutes on an H100; OUT is the result folder)
+# Issue 4's 60% comparison at the chapter 5 jobs' batch (3 seeds x 256 environments of
+# centipede_20, 2,048 steps per update since they moved to the thesis's settings), measured on an
+# H200 (81%, thirty-fifth attempt) but not yet on an H100:
+#   1. the environment alone at 768 environments (bench/env_throughput.py);
+#   2. a fresh Snowflake run with the ch5-scaling/snowflake-c20 job's flags, for as long as the
+#      limit lets it, whose seeds' progress.csv files (OUT/sf768.seed_<n>.csv) give the training
+#      throughput: steps_per_s is per seed, so the batch's rate is 3 x its median after compilation.
+# Training / env-only is then that rate over (1)'s steps_per_s.
 . "$(dirname "$0")/gpu_common.sh"
 card | tee "$out/card.txt"
-stamp centipede_20 at 768
-timeout 200 python3 bench/env_throughput.py --sets centipede_20 --batch 768 --physics fast \
-    --horizon 20 --c-steps 300 --out "$out/sweep.jsonl" 2>&1 | quiet
+stamp centipede_20 env-only at 768
+timeout 100 python3 bench/env_throughput.py --sets centipede_20 --batch 768 --physics fast \
+    --horizon 20 --c-steps 20 --out "$out/sweep.jsonl" 2>&1 | quiet
+stamp Snowflake training at 3 x 256
+rm -rf /tmp/sf768  # a fresh run, not one resumed from an earlier call on a warm machine
+bash "$(dirname "$0")/gpu_train.sh" sf768 170 --preset snowflake-centipede20 --morphologies centipede_20 \
+    --physics fast --ppo.num_envs 256 --ppo.rollout 8 --ppo.minibatches 8 --seeds 3 \
+    --total_steps 1000000 --checkpoint_every 1000
+for f in /tmp/sf768/seed_*/progress.csv; do
+    [ -f "$f" ] && cp "$f" "$out/sf768.$(basename "$(dirname "$f")").csv"
+done
 stamp done
