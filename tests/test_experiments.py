@@ -706,3 +706,18 @@ def test_moving_mean_by_hand():
     np.testing.assert_allclose(report.moving_mean(np.array([1.0, 2.0, 3.0, 4.0]), 0.5), [1.0, 1.5, 2.5, 3.5])
     # under one value's worth: the curve as it is
     np.testing.assert_allclose(report.moving_mean(np.array([5.0, -1.0]), 0.05), [5.0, -1.0])
+
+
+def test_the_h100_comparison_trains_with_the_chapter_5_jobs_settings():
+    """bench/gpu_open_points.sh measures issue 4's training throughput with its own train.py run:
+    its configuration is the ch5-scaling Snowflake job's, but for the steps and checkpoints."""
+    script = (ROOT / "bench" / "gpu_open_points.sh").read_text().replace("\\\n", " ")
+    line = next(x for x in script.splitlines() if "gpu_train.sh" in x and not x.startswith("#"))
+    argv = shlex.split(line.split("sf768 170", 1)[1])
+    (job,) = [j for j in run.EXPERIMENTS["ch5-scaling"] if j.name == "snowflake-c20"]
+    ours = config_lib.from_args(config_lib.parser("x").parse_args(argv))
+    theirs = config_lib.from_args(config_lib.parser("x").parse_args(run.command(job, "d", 1, "full")[2:-2]))
+    assert dataclasses.replace(ours, total_steps=1, checkpoint_every=1) == dataclasses.replace(
+        theirs, total_steps=1, checkpoint_every=1
+    )
+    assert (ours.ppo.num_envs, ours.seeds) == (256, 3)
