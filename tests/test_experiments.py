@@ -4,6 +4,7 @@ import argparse
 import dataclasses
 import json
 import pathlib
+import re
 import shlex
 import shutil
 import subprocess
@@ -713,7 +714,7 @@ def test_the_h100_comparison_trains_with_the_chapter_5_jobs_settings():
     its configuration is the ch5-scaling Snowflake job's, but for the steps and checkpoints."""
     script = (ROOT / "bench" / "gpu_open_points.sh").read_text().replace("\\\n", " ")
     line = next(x for x in script.splitlines() if "gpu_train.sh" in x and not x.startswith("#"))
-    argv = shlex.split(line.split("sf768 170", 1)[1])
+    argv = shlex.split(re.split(r"gpu_train\.sh\S* sf768 \d+", line)[1])
     (job,) = [j for j in run.EXPERIMENTS["ch5-scaling"] if j.name == "snowflake-c20"]
     ours = config_lib.from_args(config_lib.parser("x").parse_args(argv))
     theirs = config_lib.from_args(config_lib.parser("x").parse_args(run.command(job, "d", 1, "full")[2:-2]))
