@@ -20,7 +20,4 @@ rm -rf /tmp/sf768  # a fresh run, not one resumed from an earlier call on a warm
 bash "$(dirname "$0")/gpu_train.sh" sf768 240 --preset snowflake-centipede20 --morphologies centipede_20 \
     --physics fast --ppo.num_envs 256 --ppo.rollout 8 --ppo.minibatches 8 --seeds 3 \
     --total_steps 1000000 --checkpoint_every 1000
-for f in /tmp/sf768/seed_*/progress.csv; do
-    [ -f "$f" ] && cp "$f" "$out/sf768.$(basename "$(dirname "$f")").csv"
-done
 stamp done
