@@ -717,7 +717,7 @@ def test_the_h100_comparison_trains_with_the_chapter_5_jobs_settings():
     argv = shlex.split(re.split(r"gpu_train\.sh\S* sf768 \d+", line)[1])
     (job,) = [j for j in run.EXPERIMENTS["ch5-scaling"] if j.name == "snowflake-c20"]
     ours = config_lib.from_args(config_lib.parser("x").parse_args(argv))
-    theirs = config_lib.from_args(config_lib.parser("x").parse_args(run.command(job, "d", 1, "full")[2:-2]))
+    theirs = config_lib.from_args(config_lib.parser("x").parse_args(run.command(job, "d", 1, "full")[2:]))
     assert dataclasses.replace(ours, total_steps=1, checkpoint_every=1) == dataclasses.replace(
         theirs, total_steps=1, checkpoint_every=1
     )
