@@ -4,7 +4,6 @@ import argparse
 import dataclasses
 import json
 import pathlib
-import re
 import shlex
 import shutil
 import subprocess
@@ -709,16 +708,15 @@ def test_moving_mean_by_hand():
     np.testing.assert_allclose(report.moving_mean(np.array([5.0, -1.0]), 0.05), [5.0, -1.0])
 
 
-def test_the_h100_comparison_trains_with_the_chapter_5_jobs_settings():
-    """bench/gpu_open_points.sh measures issue 4's training throughput with its own train.py run:
-    its configuration is the ch5-scaling Snowflake job's, but for the steps and checkpoints."""
+def test_the_h100_comparison_steps_the_chapter_5_jobs_batch():
+    """bench/gpu_open_points.sh measures the environment alone for issue 4's 60% comparison: at the
+    ch5-scaling Snowflake job's batch (its seeds x environments) and morphology, in its physics."""
     script = (ROOT / "bench" / "gpu_open_points.sh").read_text().replace("\\\n", " ")
-    line = next(x for x in script.splitlines() if "gpu_train.sh" in x and not x.startswith("#"))
-    argv = shlex.split(re.split(r"gpu_train\.sh\S* sf768 \d+", line)[1])
+    line = next(x for x in script.splitlines() if "env_throughput.py" in x and not x.startswith("#"))
+    argv = shlex.split(line.split("env_throughput.py", 1)[1].split("2>&1")[0])
+    flags = dict(zip(argv[::2], argv[1::2], strict=True))
     (job,) = [j for j in run.EXPERIMENTS["ch5-scaling"] if j.name == "snowflake-c20"]
-    ours = config_lib.from_args(config_lib.parser("x").parse_args(argv))
     theirs = config_lib.from_args(config_lib.parser("x").parse_args(run.command(job, "d", 1, "full")[2:]))
-    assert dataclasses.replace(ours, total_steps=1, checkpoint_every=1) == dataclasses.replace(
-        theirs, total_steps=1, checkpoint_every=1
-    )
-    assert (ours.ppo.num_envs, ours.seeds) == (256, 3)
+    assert int(flags["--batch"]) == theirs.ppo.num_envs * theirs.seeds == 768
+    assert [flags["--sets"]] == list(theirs.morphologies)
+    assert flags["--physics"] == theirs.physics
