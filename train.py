@@ -68,6 +68,34 @@ def lifted(config: config_lib.Config) -> Lifted:
     return Lifted(build(config, config.devices), seeds, config.devices)
 
 
+class _Kept:
+    """A run's lifted learner with its abstract state and its update compiled, kept for the next
+    run of the same config in this process (a resume, another seed folder, a notebook's second
+    call), which then neither builds the environments nor traces and compiles the update again
+    (12-14 s of tracing and lowering for a small TD3 run on a 2-core CPU, per call)."""
+
+    def __init__(self, config: config_lib.Config):
+        self.runner = lifted(config)
+        self.compiled = None  # the update compiled for the placed state, once a run has it
+        self._abstract = None
+
+    def abstract(self):
+        if self._abstract is None:
+            self._abstract = self.runner.abstract()
+        return self._abstract
+
+
+_KEPT: dict[config_lib.Config, _Kept] = {}  # the last config's only: what it holds stays on the device
+
+
+def kept(config: config_lib.Config) -> _Kept:
+    """`config`'s `_Kept`, made anew (and the previous config's dropped) where it is not the last."""
+    if config not in _KEPT:
+        _KEPT.clear()
+        _KEPT[config] = _Kept(config)
+    return _KEPT[config]
+
+
 def resolve_devices(config: config_lib.Config) -> config_lib.Config:
     available = jax.local_device_count()
     if config.devices > available:
@@ -96,16 +124,22 @@ def check_memory(runner: Lifted, config: config_lib.Config) -> None:
         )
 
 
-def _compile_update_meanwhile(runner, like) -> concurrent.futures.Future:
+def _compile_update_meanwhile(kept: _Kept, like) -> concurrent.futures.Future:
     """Compile the update from the state's shapes in a thread while the initial state is built
     (or restored). The training loop calls that program itself (`_Update`), so the update is
     traced once, not again on its first call (23 s of tracing for Snowflake on centipede_20, 3
     seeds); it also lands in the persistent compilation cache. `like`: the state's shapes where
-    known (None: traced in the thread)."""
+    known (None: traced in the thread). A program an earlier run of this config compiled is
+    taken as it is."""
+    if kept.compiled is not None:
+        done = concurrent.futures.Future()
+        done.set_result(kept.compiled)
+        return done
     pool = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="compile-update")
+    runner = kept.runner
 
     def compile_update():  # for the state as `place` puts it
-        return runner.update().lower(runner.placed(runner.abstract() if like is None else like)).compile()
+        return runner.update().lower(runner.placed(kept.abstract() if like is None else like)).compile()
 
     future = pool.submit(compile_update)
     pool.shutdown(wait=False)
@@ -158,14 +192,15 @@ def run(
     began = time.perf_counter()
     config = resolve_devices(config)
     run_dir = pathlib.Path(run_dir)
-    runner = lifted(config)
+    held = kept(config)
+    runner = held.runner
     learner = runner.learner
     check_memory(runner, config)
     built = time.perf_counter()
     dirs = checkpoint.seed_dirs(config, run_dir)
     managers = [checkpoint.manager(d) for d in dirs]
-    like = runner.abstract() if resume else None
-    warming = _compile_update_meanwhile(runner, like)
+    like = held.abstract() if resume else None
+    warming = _compile_update_meanwhile(held, like)
     if resume:
         state = _restore(runner, managers, dirs, like)
     else:
@@ -181,7 +216,8 @@ def run(
         RunLogger(d, learner.env.names, resume, learner.LOSSES, learner.SHOWN, echo=not multi, from_update=start)
         for d in dirs
     ]
-    update = _Update(_wait(warming), runner.update())
+    held.compiled = _wait(warming)
+    update = _Update(held.compiled, runner.update())
     compiled = time.perf_counter()
     print(
         f"{learner.env.batch_size} environments over {learner.env.names} on each of {config.devices} device(s), "

@@ -177,6 +177,7 @@ def test_stop_and_resume_is_bit_identical(tmp_path):
     straight = train.run(TINY, tmp_path / "straight", resume=False)
     train.run(TINY, tmp_path / "split", resume=False, max_updates=1)
     assert checkpoint.manager(tmp_path / "split").latest_step() == 1
+    train._KEPT.clear()  # resume as a new process would: the learner built and its update compiled anew
     resumed = train.run(checkpoint.read_config(tmp_path / "split"), tmp_path / "split", resume=True)
     assert int(resumed.update) == int(straight.update) == 2
     for a, b in zip(jax.tree.leaves(straight.params), jax.tree.leaves(resumed.params), strict=True):
@@ -194,6 +195,21 @@ def test_stop_and_resume_is_bit_identical(tmp_path):
     a1, _ = learner.policy.act(straight.params["policy"], obs, jax.random.PRNGKey(0), deterministic=True)
     a2, _ = learner.policy.act(restored.params["policy"], obs, jax.random.PRNGKey(0), deterministic=True)
     np.testing.assert_array_equal(a1, a2)
+
+
+def test_a_second_run_of_a_config_reuses_its_learner_and_compiled_update(tmp_path, capsys):
+    """Within a process, a resume (or another run) of the last config takes its environments,
+    model and compiled update as they are; another config builds its own and drops the last."""
+    train.run(TINY, tmp_path / "run", resume=False, max_updates=1)
+    held = train.kept(train.resolve_devices(TINY))
+    assert held.compiled is not None
+    runner, compiled = held.runner, held.compiled
+    resumed = train.run(TINY, tmp_path / "run", resume=True, max_updates=1)
+    assert int(resumed.update) == 2 and "compiles anew" not in capsys.readouterr().out
+    assert train.kept(train.resolve_devices(TINY)) is held
+    assert (held.runner, held.compiled) == (runner, compiled)
+    other = train.kept(train.resolve_devices(dataclasses.replace(TINY, seed=TINY.seed + 1)))
+    assert other is not held and other.compiled is None and list(train._KEPT.values()) == [other]
 
 
 def test_stop_at_steps_counts_the_whole_run_across_resumes(tmp_path, capsys):
