@@ -46,9 +46,10 @@ if not _has_cuda_plugin():
 
 
 def use_compilation_cache() -> None:
-    """Keep compiled programs across processes: in $JAX_COMPILATION_CACHE_DIR where that is set,
-    else in ~/.cache/amorph-jax. A run after the first then starts in seconds."""
+    """Keep compiled programs across processes: where JAX's cache is already pointed (by
+    $JAX_COMPILATION_CACHE_DIR, or by the program that calls train.run, e.g. the test suite's
+    temp dir), else in ~/.cache/amorph-jax. A run after the first then starts in seconds."""
     import jax
 
-    default = os.path.join(os.path.expanduser("~"), ".cache", "amorph-jax")
-    jax.config.update("jax_compilation_cache_dir", os.environ.get("JAX_COMPILATION_CACHE_DIR") or default)
+    if not jax.config.jax_compilation_cache_dir:
+        jax.config.update("jax_compilation_cache_dir", os.path.join(os.path.expanduser("~"), ".cache", "amorph-jax"))

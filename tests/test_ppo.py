@@ -17,6 +17,7 @@ import pytest
 from conftest import _CACHE, tiny_config
 from flax import serialization
 
+import amorph.xla_flags
 import train
 from amorph import checkpoint
 from amorph.algos.common import episode_metrics
@@ -303,6 +304,13 @@ def test_sigterm_stops_with_a_checkpoint_and_the_run_resumes(tmp_path):
     assert (run_dir / "progress.csv").read_text().count("\n") == stopped_at + 1
     resumed = train.run(checkpoint.read_config(run_dir), run_dir, resume=True, max_updates=1)
     assert int(resumed.update) == stopped_at + 1
+
+
+def test_runs_keep_a_compilation_cache_already_chosen():
+    """train.run (and eval.py) use ~/.cache/amorph-jax only where no cache is chosen: this suite's
+    temp dir (conftest) stays the one its programs go to."""
+    amorph.xla_flags.use_compilation_cache()
+    assert jax.config.jax_compilation_cache_dir == str(_CACHE)
 
 
 def test_policy_kl_starts_from_the_gaussians_that_acted():
