@@ -85,7 +85,7 @@ class _Kept:
         return self._abstract
 
 
-_KEPT: dict[config_lib.Config, _Kept] = {}  # the last config's only: what it holds stays on the device
+_KEPT: dict[config_lib.Config, _Kept] = {}  # the last config's only: its buffers and programs stay alive
 
 
 def kept(config: config_lib.Config) -> _Kept:
@@ -124,22 +124,22 @@ def check_memory(runner: Lifted, config: config_lib.Config) -> None:
         )
 
 
-def _compile_update_meanwhile(kept: _Kept, like) -> concurrent.futures.Future:
+def _compile_update_meanwhile(held: _Kept, like) -> concurrent.futures.Future:
     """Compile the update from the state's shapes in a thread while the initial state is built
     (or restored). The training loop calls that program itself (`_Update`), so the update is
     traced once, not again on its first call (23 s of tracing for Snowflake on centipede_20, 3
     seeds); it also lands in the persistent compilation cache. `like`: the state's shapes where
     known (None: traced in the thread). A program an earlier run of this config compiled is
     taken as it is."""
-    if kept.compiled is not None:
+    if held.compiled is not None:
         done = concurrent.futures.Future()
-        done.set_result(kept.compiled)
+        done.set_result(held.compiled)
         return done
     pool = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="compile-update")
-    runner = kept.runner
+    runner = held.runner
 
     def compile_update():  # for the state as `place` puts it
-        return runner.update().lower(runner.placed(kept.abstract() if like is None else like)).compile()
+        return runner.update().lower(runner.placed(held.abstract() if like is None else like)).compile()
 
     future = pool.submit(compile_update)
     pool.shutdown(wait=False)
