@@ -19,6 +19,7 @@ import amorph.xla_flags  # (first: a CPU flag MJX needs must be set before JAX s
 # isort: split
 import concurrent.futures  # noqa: E402
 import dataclasses  # noqa: E402
+import functools
 import pathlib
 import signal
 import sys
@@ -85,15 +86,10 @@ class _Kept:
         return self._abstract
 
 
-_KEPT: dict[config_lib.Config, _Kept] = {}  # the last config's only: its buffers and programs stay alive
-
-
+@functools.lru_cache(maxsize=1)  # the last config's only: its buffers and programs stay alive
 def kept(config: config_lib.Config) -> _Kept:
     """`config`'s `_Kept`, made anew (and the previous config's dropped) where it is not the last."""
-    if config not in _KEPT:
-        _KEPT.clear()
-        _KEPT[config] = _Kept(config)
-    return _KEPT[config]
+    return _Kept(config)
 
 
 def resolve_devices(config: config_lib.Config) -> config_lib.Config:

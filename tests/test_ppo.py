@@ -178,7 +178,7 @@ def test_stop_and_resume_is_bit_identical(tmp_path):
     straight = train.run(TINY, tmp_path / "straight", resume=False)
     train.run(TINY, tmp_path / "split", resume=False, max_updates=1)
     assert checkpoint.manager(tmp_path / "split").latest_step() == 1
-    train._KEPT.clear()  # resume as a new process would: the learner built and its update compiled anew
+    train.kept.cache_clear()  # resume as a new process would: the learner built and its update compiled anew
     resumed = train.run(checkpoint.read_config(tmp_path / "split"), tmp_path / "split", resume=True)
     assert int(resumed.update) == int(straight.update) == 2
     for a, b in zip(jax.tree.leaves(straight.params), jax.tree.leaves(resumed.params), strict=True):
@@ -210,7 +210,8 @@ def test_a_second_run_of_a_config_reuses_its_learner_and_compiled_update(tmp_pat
     assert train.kept(train.resolve_devices(TINY)) is held
     assert (held.runner, held.compiled) == (runner, compiled)
     other = train.kept(train.resolve_devices(dataclasses.replace(TINY, seed=TINY.seed + 1)))
-    assert other is not held and other.compiled is None and list(train._KEPT.values()) == [other]
+    assert other is not held and other.compiled is None and train.kept.cache_info().currsize == 1
+    assert train.kept(train.resolve_devices(TINY)) is not held  # dropped: TINY's learner is built anew
 
 
 def test_stop_at_steps_counts_the_whole_run_across_resumes(tmp_path, capsys):
