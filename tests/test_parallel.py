@@ -150,10 +150,9 @@ def _child(out: pathlib.Path) -> None:
 
 def test_data_parallel_on_two_devices(tmp_path):
     env = dict(os.environ)
-    # (with XLA's wait at a collective raised: the suite runs two tests at once on two cores)
-    env["XLA_FLAGS"] = xla_flags.cpu_devices_flags(
-        "--xla_cpu_use_fusion_emitters=false --xla_force_host_platform_device_count=2"
-    )
+    # This process's flags (conftest's), so that both compile alike, and two host devices, with
+    # XLA's wait at a collective raised: the suite runs two tests at once on two cores.
+    env["XLA_FLAGS"] = xla_flags.cpu_devices_flags(f"{env['XLA_FLAGS']} --xla_force_host_platform_device_count=2")
     env["JAX_PLATFORMS"] = "cpu"
     env["PYTHONPATH"] = os.pathsep.join([str(ROOT), str(ROOT / "tests"), env.get("PYTHONPATH", "")])
     proc = subprocess.run(
