@@ -3,10 +3,10 @@
 #   bash bench/gpu_collect.sh FOLDER
 # Joins runs.tgz.part-* and checks the whole unpacks before anything is replaced, unpacks it into
 # experiments/runs/ and results.tgz into experiments/results/, keeps the pack as
-# experiments/resume.tgz (what the next checkout carries to a machine), puts the compilation
-# cache's parts, if any came, into .carry/, regenerates docs/results.md, and says how much a call
-# would carry with and without the cache (the limit is 64 MiB). Then commit resume.tgz, results/
-# and docs/.
+# experiments/resume.tgz (what the next checkout carries to a machine), puts the jobs' compilation
+# cache's parts, if any came, into .carry/ (carry it beside .whl), regenerates docs/results.md, and
+# says how much a call would carry with and without the cache (the limit is 64 MiB). Then commit
+# resume.tgz, results/ and docs/.
 set -euo pipefail
 src=$1
 cd "$(dirname "$0")/.."
@@ -19,9 +19,9 @@ tar -xzf /tmp/runs.tgz -C experiments/runs
 tar -xzf "$src/results.tgz"
 cp /tmp/runs.tgz experiments/resume.tgz
 rm -rf .carry
-if ls "$src"/jaxcache.tgz.part-* > /dev/null 2>&1; then
+if ls "$src"/jobcache.tgz.part-* > /dev/null 2>&1; then
     mkdir -p .carry
-    cp "$src"/jaxcache.tgz.part-* .carry/
+    cp "$src"/jobcache.tgz.part-* .carry/
 fi
 python experiments/report.py
 tracked=$(git ls-files -z | xargs -0 du -cb 2> /dev/null | tail -1 | cut -f1)

@@ -3,8 +3,12 @@
 #   bench/gpu_experiments.sh ch5-scaling --only snowflake-c20 --budget-s 330
 # Reads, where present, experiments/resume.tgz (committed: the partial jobs' run folders without
 # checkpoints, i.e. logs, job records and portable exports, TD3's lean) and
-# .carry/jaxcache.tgz.part-* (the compilation cache, carried within a session where the working
-# tree leaves room: a call carries 64 MiB in all, the wheels 17 MB of it). Writes
+# .carry/jobcache.tgz.part-* (the jobs' compilation cache, carried where the working tree leaves
+# room: a call carries 64 MiB in all, the wheels 17 MB of it). The jobs compile into a cache of
+# their own, /tmp/jobcache, apart from the benches' programs: the Snowflake job's reset and update
+# are 7 MB packed, where the whole cache after a bench call was 14 MB, too much to carry. With it a
+# fresh machine of the same card skips the job's cold compile (299 s of start-up on an H200,
+# forty-ninth attempt; keys hold the card, so another card's cache is only a miss). Writes
 # OUT/runs.tgz.part-* (15 MB each: a file that comes back holds at most 16 MiB), OUT/results.tgz
 # (experiments/results) and, where the whole still fits what comes back (8 files, 64 MiB), the
 # cache in 15 MB parts. Then, here,
@@ -18,19 +22,20 @@ mkdir -p experiments/runs
 # --keep-newer-files: on a machine still warm from an earlier call, what that call wrote (logs, and
 # the checkpoints a TD3 job needs to continue with its replay buffer) is newer and stays.
 [ -f experiments/resume.tgz ] && tar --keep-newer-files -xzf experiments/resume.tgz -C experiments/runs 2>/dev/null
-ls .carry/jaxcache.tgz.part-* > /dev/null 2>&1 && cat .carry/jaxcache.tgz.part-* | tar --keep-newer-files -xzf - -C /tmp 2>/dev/null
+export JAX_COMPILATION_CACHE_DIR=/tmp/jobcache
+ls .carry/jobcache.tgz.part-* > /dev/null 2>&1 && cat .carry/jobcache.tgz.part-* | tar --keep-newer-files -xzf - -C /tmp 2>/dev/null
 card | tee "$out/card.txt"
 python3 experiments/run.py "$@" 2>&1 | quiet
 python3 experiments/run.py --pack /tmp/runs.tgz
 split -b 15000000 /tmp/runs.tgz "$out/runs.tgz.part-"
 tar -czf "$out/results.tgz" experiments/results
-rm -f /tmp/jaxcache.tgz
-[ -d /tmp/jaxcache ] && tar -czf /tmp/jaxcache.tgz -C /tmp jaxcache
+rm -f /tmp/jobcache.tgz
+[ -d /tmp/jobcache ] && tar -czf /tmp/jobcache.tgz -C /tmp jobcache
 used=$(du -cb "$out" | tail -1 | cut -f1)
-cache=$(stat -c %s /tmp/jaxcache.tgz 2>/dev/null || echo 0)
+cache=$(stat -c %s /tmp/jobcache.tgz 2>/dev/null || echo 0)
 files=$(($(ls "$out" | wc -l) + (cache + 14999999) / 15000000))
 if [ "$cache" -gt 0 ] && [ $((used + cache)) -lt 60000000 ] && [ "$files" -le 8 ]; then
-    split -b 15000000 /tmp/jaxcache.tgz "$out/jaxcache.tgz.part-"
+    split -b 15000000 /tmp/jobcache.tgz "$out/jobcache.tgz.part-"
 elif [ "$cache" -gt 0 ]; then
     echo "compilation cache ($((cache / 1000000)) MB) left behind: it would not fit what comes back"
 fi
