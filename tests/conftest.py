@@ -7,8 +7,8 @@ import tempfile
 # MJX on deep kinematic trees is tens of times slower on the CPU without this flag.
 os.environ.setdefault("XLA_FLAGS", "--xla_cpu_use_fusion_emitters=false")
 # The tests compile far more than they run: with XLA's back end at optimisation level 0 a cold
-# suite on 2 cores took 11.5 minutes instead of 24.5 (bench/RESULTS.md). The programs compute the
-# same numbers up to rounding; child processes inherit the flags, so they compile alike.
+# `.ci/run` on 2 cores took 12 min 45 s instead of 26 min (bench/RESULTS.md). The programs compute
+# the same numbers up to rounding; child processes inherit the flags, so they compile alike.
 if "--xla_backend_optimization_level" not in os.environ["XLA_FLAGS"]:
     os.environ["XLA_FLAGS"] += " --xla_backend_optimization_level=0"
 os.environ.setdefault("JAX_PLATFORMS", "cpu")
