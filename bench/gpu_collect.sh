@@ -27,10 +27,11 @@ python experiments/report.py
 tracked=$(git ls-files -z | xargs -0 du -cb 2> /dev/null | tail -1 | cut -f1)
 wheels=$(du -sb .whl 2> /dev/null | cut -f1 || echo 0)
 cache=$(du -sb .carry 2> /dev/null | cut -f1 || echo 0)
-echo "a call carries $(((tracked + wheels) / 1000000)) MB with .whl, $(((tracked + wheels + cache) / 1000000)) MB with .carry too (limit 67 MB)"
-# A cache that would take a call past its 64 MiB (one holding a second card's programs, say) is
+limit=$((64 * 1024 * 1024))  # what one call carries
+echo "a call carries $(((tracked + wheels) / 1000000)) MB with .whl, $(((tracked + wheels + cache) / 1000000)) MB with .carry too (limit $((limit / 1000000)) MB)"
+# A cache that would take a call past its limit (one holding a second card's programs, say) is
 # dropped here rather than left to make the next call fail.
-if [ $((tracked + wheels + cache)) -gt 67108864 ] && [ -d .carry ]; then
+if [ $((tracked + wheels + cache)) -gt "$limit" ] && [ -d .carry ]; then
     rm -rf .carry
     echo "the compilation cache would not fit a call beside the checkout and .whl: dropped; carry .whl alone"
 fi
