@@ -22,23 +22,29 @@ done
 # shellcheck disable=SC2086
 python3 -m pip download -q --no-deps --only-binary=:all: --python-version 3.12 --implementation cp \
     $platforms -d .whl $pins
-# mujoco-mjx ships 6.5 MB of its own test models, which nothing here imports; without them the
-# compilation cache (.carry/) fits beside the wheels and the checkout in one call's 64 MiB.
-python3 - .whl/mujoco_mjx-*.whl <<'PY'
+# mujoco-mjx ships 6.5 MB of its own test models and mujoco-core 0.8 MB of its documentation, which
+# nothing imports or reads; without them the compilation cache (.carry/) fits beside the wheels and
+# the checkout in one call's 64 MiB.
+python3 - .whl/mujoco_mjx-*.whl .whl/mujoco_core-*.whl <<'PY'
 import pathlib
 import sys
 import zipfile
+
+
+def unused(name: str) -> bool:
+    return "/test_data/" in name or name.startswith("mujoco/doc/")
+
 
 for wheel in map(pathlib.Path, sys.argv[1:]):
     trimmed = wheel.with_suffix(".trim")
     with zipfile.ZipFile(wheel) as src, zipfile.ZipFile(trimmed, "w", zipfile.ZIP_DEFLATED) as dst:
         for item in src.infolist():
-            if "/test_data/" in item.filename:
+            if unused(item.filename):
                 continue
             data = src.read(item)
             if item.filename.endswith(".dist-info/RECORD"):
                 lines = data.decode().splitlines(keepends=True)
-                data = "".join(line for line in lines if "/test_data/" not in line).encode()
+                data = "".join(line for line in lines if not unused(line)).encode()
             dst.writestr(item, data)
     trimmed.replace(wheel)
 PY
