@@ -87,7 +87,7 @@ class Job:
     def eval_partial(self, name: str) -> bool:
         """Whether eval NAME saw policies short of the planned steps (`run.py --eval` on a partial job)."""
         steps = self.meta.get("evals", {}).get(name, {}).get("env_steps")
-        return self.partial if steps is None else steps < self.meta["planned_steps"]
+        return self.partial if steps is None else steps < self.meta.get("end_steps", self.meta["planned_steps"])
 
     def eval_note(self, name: str) -> str | None:
         """'JOB: policies at N of M env steps per seed (card, date)' for a partial eval, else None."""

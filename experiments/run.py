@@ -325,6 +325,24 @@ def _env_steps(csv: pathlib.Path) -> int:
     return int(lines[-1].split(",")[1]) if len(lines) > 1 else 0
 
 
+def learner_end(steps: int, csv: pathlib.Path) -> int:
+    """Where train.py stops a run of `steps` env steps per seed: after whole updates (the learners
+    run steps // steps-per-update of them, at least one), so 1e7 steps at 2,048 an update end at
+    9,998,336. The steps per update come from the seed's log; `steps` itself where it has none."""
+    lines = csv.read_text().strip().splitlines() if csv.exists() else []
+    if len(lines) < 2:
+        return steps
+    update, done = (int(v) for v in lines[-1].split(",")[:2])
+    per_update = done // max(1, update)
+    return per_update * max(1, steps // per_update) if per_update else steps
+
+
+def _status(rc, done: int, end: int) -> str:
+    """'finished' where train.py ran to its end (exit 0, not a budget's stop) and every seed got
+    there, else 'partial'."""
+    return "finished" if rc == 0 and done >= end else "partial"
+
+
 def run_job(exp: str, job: Job, args) -> dict:
     results = results_dir(exp, job, args.scale)
     run_dir = run_folder(exp, job, args.scale)
@@ -356,6 +374,7 @@ def run_job(exp: str, job: Job, args) -> dict:
         rc = _train(cmd, log, budget, job_environment(args.parallel), stop_grace(run_dir) if resumed else None)
     seeds = seed_progress(run_dir)
     done = min((_env_steps(c) for c in seeds), default=0)
+    end = min((learner_end(steps, c) for c in seeds), default=steps)
     wall = round(time.time() - started, 1)
     call = {"date": datetime.date.today().isoformat(), "device": _device(), "wall_s": wall, "env_steps": done}
     if args.stop_at_steps:
@@ -374,8 +393,9 @@ def run_job(exp: str, job: Job, args) -> dict:
         "train_wall_s": round(sum(c["wall_s"] for c in calls), 1),
         "train_exit": rc,
         "planned_steps": steps,
+        "end_steps": end,  # planned_steps in whole updates: where train.py stops
         "env_steps": done,
-        "status": "finished" if rc == 0 and done >= steps else "partial",
+        "status": _status(rc, done, end),
         "evals": _earlier_evals(results, before) if resumed else {},  # `--eval`s of the policies so far
     }
     if meta["status"] == "finished":
@@ -464,6 +484,11 @@ def evaluate_now(exp: str, job: Job, args) -> dict | None:
         return None
     results = results_dir(exp, job, args.scale)
     meta = json.loads(record.read_text())
+    # judged again, so that a record written when whole updates short of planned_steps counted as
+    # partial (before end_steps) says finished where train.py ran to its end
+    meta["end_steps"] = min(learner_end(meta["planned_steps"], c) for c in seeds)
+    done = min(_env_steps(c) for c in seeds)
+    meta["status"] = _status(meta.get("train_exit"), done, meta["end_steps"])
     ran = _evaluate(job, seeds, results, args)
     meta["evals"] = _merge_evals(_earlier_evals(results, meta), ran)  # results/ may hold a later table
     record.write_text(json.dumps(meta, indent=2) + "\n")

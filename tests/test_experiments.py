@@ -579,6 +579,36 @@ def test_a_job_stopped_at_planned_steps_stays_partial(tmp_path, monkeypatch, cap
     assert "--stop-at-steps must be positive, got 0" in capsys.readouterr().err
 
 
+def test_a_job_is_finished_at_the_whole_update_short_of_its_planned_steps(tmp_path, monkeypatch):
+    """The learners run planned // steps-per-update updates (1e7 at 2,048 an update ends at
+    9,998,336): a train.py that exits 0 there has finished, one stopped there by the budget has
+    not, and `--eval` judges a record written under the older rule (partial) again."""
+    monkeypatch.setattr(run, "ROOT", tmp_path)
+    rcs = [0, "stopped"]
+
+    def fake_train(cmd, log, budget, env=None, grace=None):
+        folder = tmp_path / cmd[cmd.index("--run-dir") + 1]
+        (folder / "progress.csv").write_text("update,env_steps,steps_per_s\n1,300,0\n2,600,40\n3,900,40\n")
+        return rcs.pop(0)
+
+    monkeypatch.setattr(run, "_train", fake_train)
+    job = run.CPU_EXPERIMENTS["cpu-topology-walker"][0]
+    meta = run.run_job("cpu-topology-walker", job, _run_args(1000))
+    assert (meta["status"], meta["end_steps"], meta["env_steps"]) == ("finished", 900, 900)
+    assert run.run_job("cpu-topology-walker", job, _run_args(1000))["status"] == "partial"
+    csv = tmp_path / "log.csv"
+    csv.write_text("update,env_steps\n4882,9998336\n")
+    assert run.learner_end(10_000_000, csv) == 9_998_336 and run.learner_end(100, csv) == 2048
+    assert run.learner_end(500, tmp_path / "none.csv") == 500  # no update logged yet
+
+    exp, job, run_dir = _walker_run_folder(tmp_path, monkeypatch, 1000)  # update 2 at 1,000: its end
+    record = {"status": "partial", "planned_steps": 1100, "env_steps": 1000, "train_exit": 0, "evals": {}}
+    (run_dir / run.JOB_RECORD).write_text(json.dumps(record))
+    monkeypatch.setattr(run, "_evaluate", lambda *a: {})
+    assert run.main([exp, "--only", job.name, "--eval"]) == 0
+    assert json.loads((run_dir / run.JOB_RECORD).read_text())["status"] == "finished"
+
+
 def _walker_run_folder(tmp_path, monkeypatch, steps: int):
     """The ch6-walker job's run folder under a temporary root, its seeds logged to `steps` env steps."""
     monkeypatch.setattr(run, "ROOT", tmp_path)
