@@ -34,6 +34,9 @@ class RunLogger:
         self.columns = ["update", "env_steps", "steps_per_s", "mean_return", "mean_length", "step_reward"]
         self.columns += [f"return/{n}" for n in morphologies] + [f"length/{n}" for n in morphologies]
         self.columns += list(self.losses)
+        # episodes ended in the update, last so that older logs keep their columns' places: the
+        # return of an update is a mean over these, few and short ones after fresh start states
+        self.columns += ["episodes"] + [f"episodes/{n}" for n in morphologies]
         if not (resume and self.csv_path.exists()):
             with self.csv_path.open("w", newline="") as f:
                 csv.writer(f).writerow(self.columns)
@@ -67,9 +70,12 @@ class RunLogger:
             "mean_length": float(lengths[seen].mean()) if seen.any() else float("nan"),
             "step_reward": float(np.mean(metrics["step_reward"])),
         }
-        for name, ret, length, ok in zip(self.names, returns, lengths, seen, strict=True):
+        counts = np.asarray(metrics["episodes"])
+        row["episodes"] = float(counts.sum())
+        for name, ret, length, ok, count in zip(self.names, returns, lengths, seen, counts, strict=True):
             row[f"return/{name}"] = float(ret) if ok else float("nan")
             row[f"length/{name}"] = float(length) if ok else float("nan")
+            row[f"episodes/{name}"] = float(count)
         for key in self.losses:
             row[key] = float(metrics[key])
         with self.csv_path.open("a", newline="") as f:

@@ -112,6 +112,8 @@ def test_a_resumed_log_takes_an_older_csv_into_its_columns(tmp_path):
     rows = list(csv.DictReader((tmp_path / "progress.csv").open()))
     assert [r["update"] for r in rows] == ["1", "2", "3"] and rows[0]["mean_return"] == "-5.0"
     assert rows[1]["length/a"] == "nan" and float(rows[2]["length/a"]) == 7.0 == float(rows[2]["mean_length"])
+    assert rows[1]["episodes/a"] == "nan" and float(rows[2]["episodes/a"]) == 1.0 == float(rows[2]["episodes"])
+    assert list(rows[2])[-2:] == ["episodes", "episodes/a"]  # last: older logs keep their columns' places
     assert logger.plot().stat().st_size > 0
 
 

@@ -144,7 +144,7 @@ def test_td3_stop_and_resume_is_bit_identical(tmp_path, capsys):
         (tmp_path / "split" / "progress.csv")
         .read_text()
         .splitlines()[0]
-        .endswith("critic_loss,actor_loss,q,saturated_actions")
+        .endswith("critic_loss,actor_loss,q,saturated_actions,episodes,episodes/cheetah_2_back")
     )
     assert "compiles anew" not in capsys.readouterr().out  # fresh and restored states run the program compiled ahead
     shutil.copytree(tmp_path / "carried", tmp_path / "lean")
