@@ -61,7 +61,8 @@ class RunLogger:
         self.last_time, self.last_steps = now, env_steps
         returns = np.asarray(metrics["episode_return"])
         lengths = np.asarray(metrics["episode_length"])
-        seen = np.asarray(metrics["episodes"]) > 0
+        counts = np.asarray(metrics["episodes"])
+        seen = counts > 0
         row = {
             "update": update,
             "env_steps": env_steps,
@@ -70,7 +71,6 @@ class RunLogger:
             "mean_length": float(lengths[seen].mean()) if seen.any() else float("nan"),
             "step_reward": float(np.mean(metrics["step_reward"])),
         }
-        counts = np.asarray(metrics["episodes"])
         row["episodes"] = float(counts.sum())
         for name, ret, length, ok, count in zip(self.names, returns, lengths, seen, counts, strict=True):
             row[f"return/{name}"] = float(ret) if ok else float("nan")

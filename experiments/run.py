@@ -320,21 +320,34 @@ def _device() -> str:
         return f"{os.cpu_count()}-core CPU"
 
 
-def _env_steps(csv: pathlib.Path) -> int:
-    lines = csv.read_text().strip().splitlines() if csv.exists() else []
-    return int(lines[-1].split(",")[1]) if len(lines) > 1 else 0
-
-
-def learner_end(steps: int, csv: pathlib.Path) -> int:
-    """Where train.py stops a run of `steps` env steps per seed: after whole updates (the learners
-    run steps // steps-per-update of them, at least one), so 1e7 steps at 2,048 an update end at
-    9,998,336. The steps per update come from the seed's log; `steps` itself where it has none."""
+def _last_logged(csv: pathlib.Path) -> tuple[int, int]:
+    """(update, env steps) of a seed's last progress.csv row; (0, 0) before its first."""
     lines = csv.read_text().strip().splitlines() if csv.exists() else []
     if len(lines) < 2:
-        return steps
-    update, done = (int(v) for v in lines[-1].split(",")[:2])
+        return 0, 0
+    update, done = lines[-1].split(",")[:2]
+    return int(update), int(done)
+
+
+def _env_steps(csv: pathlib.Path) -> int:
+    return _last_logged(csv)[1]
+
+
+def _whole_updates(steps: int, update: int, done: int) -> int:
+    """Where train.py stops a run of `steps` env steps per seed: after whole updates (the learners
+    run steps // steps-per-update of them, at least one), so 1e7 steps at 2,048 an update end at
+    9,998,336. The steps per update come from the seed's last logged update (`update`, at `done`
+    env steps); `steps` itself before any."""
     per_update = done // max(1, update)
     return per_update * max(1, steps // per_update) if per_update else steps
+
+
+def _reached(seeds: list[pathlib.Path], steps: int) -> tuple[int, int]:
+    """(env steps every seed has reached, where train.py ends them: `steps` in whole updates), each
+    seed's log read once."""
+    logged = [_last_logged(c) for c in seeds]
+    done = min((d for _, d in logged), default=0)
+    return done, min((_whole_updates(steps, u, d) for u, d in logged), default=steps)
 
 
 def _status(rc, done: int, end: int) -> str:
@@ -373,8 +386,7 @@ def run_job(exp: str, job: Job, args) -> dict:
     with open(run_dir / "train.log", "a" if resumed else "w") as log:  # a resumed job's log goes on
         rc = _train(cmd, log, budget, job_environment(args.parallel), stop_grace(run_dir) if resumed else None)
     seeds = seed_progress(run_dir)
-    done = min((_env_steps(c) for c in seeds), default=0)
-    end = min((learner_end(steps, c) for c in seeds), default=steps)
+    done, end = _reached(seeds, steps)
     wall = round(time.time() - started, 1)
     call = {"date": datetime.date.today().isoformat(), "device": _device(), "wall_s": wall, "env_steps": done}
     if args.stop_at_steps:
@@ -486,8 +498,7 @@ def evaluate_now(exp: str, job: Job, args) -> dict | None:
     meta = json.loads(record.read_text())
     # judged again, so that a record written when whole updates short of planned_steps counted as
     # partial (before end_steps) says finished where train.py ran to its end
-    meta["end_steps"] = min(learner_end(meta["planned_steps"], c) for c in seeds)
-    done = min(_env_steps(c) for c in seeds)
+    done, meta["end_steps"] = _reached(seeds, meta["planned_steps"])
     meta["status"] = _status(meta.get("train_exit"), done, meta["end_steps"])
     ran = _evaluate(job, seeds, results, args)
     meta["evals"] = _merge_evals(_earlier_evals(results, meta), ran)  # results/ may hold a later table

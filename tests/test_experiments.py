@@ -598,8 +598,8 @@ def test_a_job_is_finished_at_the_whole_update_short_of_its_planned_steps(tmp_pa
     assert run.run_job("cpu-topology-walker", job, _run_args(1000))["status"] == "partial"
     csv = tmp_path / "log.csv"
     csv.write_text("update,env_steps\n4882,9998336\n")
-    assert run.learner_end(10_000_000, csv) == 9_998_336 and run.learner_end(100, csv) == 2048
-    assert run.learner_end(500, tmp_path / "none.csv") == 500  # no update logged yet
+    assert run._reached([csv], 10_000_000) == (9_998_336, 9_998_336) and run._reached([csv], 100)[1] == 2048
+    assert run._reached([tmp_path / "none.csv"], 500) == (0, 500)  # no update logged yet
 
     exp, job, run_dir = _walker_run_folder(tmp_path, monkeypatch, 1000)  # update 2 at 1,000: its end
     record = {"status": "partial", "planned_steps": 1100, "env_steps": 1000, "train_exit": 0, "evals": {}}
