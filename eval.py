@@ -6,7 +6,8 @@
     python eval.py runs/amorpheus --morphologies walker_7_main --video walker.mp4 --attention attention.png
 
 Runs `--episodes` episodes per morphology in a jitted batch of its own (the deterministic mean
-action unless `--stochastic`; the morphologies' programs compile side by side, one per core), prints
+action unless `--stochastic`; the morphologies' programs compile side by side, one per core, and
+the seeds of one experiment step together in their morphology's program), prints
 mean return, its standard error and the mean episode length per morphology, and writes eval.json
 and eval.csv. Several run folders (seeds) aggregate as in the thesis's Table 6.1: the mean over
 seeds of the per-seed means, with the standard error over seeds. --video renders the first run's
@@ -27,6 +28,7 @@ import json
 import os
 import pathlib
 import sys
+import time
 
 os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering for --video, read when mujoco loads
 
@@ -115,19 +117,38 @@ def _learner_state(run_dir: pathlib.Path, saved: tuple, config):
 
 
 def evaluate_run(run_dir, targets, episodes: int, stochastic: bool, episode_length: int | None, seed: int):
-    """{morphology: (returns [episodes], lengths [episodes] in control steps)} for one checkpoint.
-    Each morphology is a batch and a compiled rollout of its own, so that the rollouts compile side
-    by side (`_compiled`) and each stops when its own episodes are over."""
-    parts = [policy_for(run_dir, [name], episodes, episode_length) for name in morphologies.resolve(targets)]
+    """{morphology: (returns [episodes], lengths [episodes] in control steps)} for one checkpoint."""
+    return evaluate_runs([run_dir], targets, episodes, stochastic, episode_length, seed)[0]
+
+
+def evaluate_runs(runs, targets, episodes: int, stochastic: bool, episode_length: int | None, seed: int):
+    """`evaluate_run` of every run folder, in order. Each morphology is a batch and a compiled
+    rollout of its own, so that the rollouts compile side by side (`_compiled`) and each stops when
+    its own episodes are over. Runs that share the morphology's env and policy (the seeds of one
+    experiment) step together in that rollout, their parameters and normalisers stacked and the
+    rollout vmapped over them: on a GPU, where one step of a small batch costs its latency, three
+    seeds take the time of one. Every run sees the same start states (the key of `seed` and the
+    morphology), as if evaluated alone."""
     key = jax.random.PRNGKey(seed)
-    calls = [
-        (env, policy, (jax.random.fold_in(key, k), params, pi)) for k, (_, env, policy, params, pi) in enumerate(parts)
-    ]
-    programs = _compiled([(env, policy, not stochastic, args) for env, policy, args in calls])
-    out = {}
-    for (env, _, args), program in zip(calls, programs, strict=True):
-        returns, lengths, _ = program(*args)
-        out[env.names[0]] = (np.asarray(returns), np.asarray(lengths))
+    calls = []  # (env, policy, indices of the runs, stacked arguments)
+    for k, name in enumerate(morphologies.resolve(targets)):
+        parts = [policy_for(r, [name], episodes, episode_length)[1:] for r in runs]
+        groups: dict = {}
+        for i, (env, policy, params, pi) in enumerate(parts):
+            groups.setdefault((env, policy, jax.tree_util.tree_structure((params, pi))), []).append(i)
+        for (env, policy, _), members in groups.items():
+            stacked = jax.tree.map(lambda *x: np.stack(x), *[parts[i][2:] for i in members])
+            calls.append((env, policy, members, (jax.random.fold_in(key, k), *stacked)))
+    start = time.perf_counter()
+    programs = _compiled([(env, policy, not stochastic, args) for env, policy, _, args in calls])
+    print(f"{len(programs)} rollout(s) ready in {time.perf_counter() - start:.1f} s", file=sys.stderr)
+    out = [{} for _ in runs]
+    for (env, _, members, args), program in zip(calls, programs, strict=True):
+        start = time.perf_counter()
+        returns, lengths = jax.device_get(program(*args)[:2])
+        for j, i in enumerate(members):
+            out[i][env.names[0]] = (returns[j], lengths[j])
+        print(f"  {env.names[0]}: {len(members)} run(s) in {time.perf_counter() - start:.1f} s", file=sys.stderr)
     return out
 
 
@@ -148,7 +169,7 @@ def _compiled(calls):
     for env, policy, deterministic, args in calls:
         k = key(env, policy, deterministic, args)
         if k not in _PROGRAMS and k not in todo:
-            todo[k] = rollout.compiled(env, policy, env.episode_length, deterministic).lower(*args)
+            todo[k] = rollout.compiled(env, policy, env.episode_length, deterministic, over_runs=True).lower(*args)
     with concurrent.futures.ThreadPoolExecutor(max(1, min(len(todo), os.cpu_count() or 1))) as pool:
         _PROGRAMS.update(zip(todo, pool.map(lambda lowered: lowered.compile(), todo.values()), strict=True))
     return [_PROGRAMS[key(*call)] for call in calls]
@@ -192,9 +213,7 @@ def main(argv=None) -> int:
     if args.episodes < 1:
         p.error("--episodes must be >= 1")
     try:
-        per_run = [
-            evaluate_run(r, targets, args.episodes, args.stochastic, args.episode_length, args.seed) for r in args.runs
-        ]
+        per_run = evaluate_runs(args.runs, targets, args.episodes, args.stochastic, args.episode_length, args.seed)
     except (FileNotFoundError, KeyError, ValueError) as err:
         print(f"error: {err.args[0] if err.args else err}", file=sys.stderr)
         return 1

@@ -30,9 +30,11 @@ def first_episodes(env, policy, params, policy_input, key, steps: int, determini
     return compiled(env, policy, steps, deterministic, record)(key, params, policy_input)
 
 
-def compiled(env, policy, steps: int, deterministic: bool = True, record=None):
+def compiled(env, policy, steps: int, deterministic: bool = True, record=None, over_runs: bool = False):
     """The jitted rollout `(key, params, policy_input) -> (returns, lengths, records)` of
-    `first_episodes`.
+    `first_episodes`; with `over_runs`, vmapped over a leading axis of `params` and `policy_input`
+    (several checkpoints, e.g. seeds, from the same start states of `key`), each output with that
+    axis in front.
 
     The parameters and the `policy_input` Partial are its arguments: captured in the function,
     their arrays would be constants of the compiled program, so that every checkpoint (every seed)
@@ -67,4 +69,4 @@ def compiled(env, policy, steps: int, deterministic: bool = True, record=None):
         _, (_, ret, length, _) = jax.lax.while_loop(running, advance, (0, init))
         return ret, length, None
 
-    return jax.jit(rollout)
+    return jax.jit(jax.vmap(rollout, in_axes=(None, 0, 0)) if over_runs else rollout)

@@ -255,6 +255,10 @@ def resumable(job: Job, run_dir: pathlib.Path, total_steps: int, scale: str) -> 
 
 STOP_GRACE_S = 90.0  # before the budget ends, train.py is asked to checkpoint and stop
 CHECKPOINT_S = 30.0  # allowed for writing the checkpoint after the last update
+# What a resumed job needs before its stop signal: its start-up (34-98 s measured for TD3 on walker++
+# on an H100 and an H200, from a checkpoint or an export) and the start of its first update. A
+# budget that leaves less would stop train.py before it trains at all, and only add an empty call.
+START_UP_S = 120.0
 
 
 def _seed_name(csv: pathlib.Path, run_dir: pathlib.Path, job: Job) -> str:
@@ -356,7 +360,7 @@ def _status(rc, done: int, end: int) -> str:
     return "finished" if rc == 0 and done >= end else "partial"
 
 
-def run_job(exp: str, job: Job, args) -> dict:
+def run_job(exp: str, job: Job, args) -> dict | None:
     results = results_dir(exp, job, args.scale)
     run_dir = run_folder(exp, job, args.scale)
     steps = args.total_steps or (job.total_steps if args.scale == "full" else _SMOKE[job.algo][1])
@@ -369,6 +373,16 @@ def run_job(exp: str, job: Job, args) -> dict:
     record = run_dir / JOB_RECORD
     before = json.loads(record.read_text()) if record.exists() else {}
     resumed = before.get("status") == "partial" and resumable(job, run_dir, steps, args.scale)
+    started = time.time()
+    budget = max(1.0, args.deadline - started)
+    grace = stop_grace(run_dir) if resumed else STOP_GRACE_S
+    if budget - grace < START_UP_S:  # before anything of the run folder is touched
+        print(
+            f"[{exp}/{job.name}] not run: {budget:.0f} s of budget, less the {grace:.0f} s kept for its "
+            f"slowest update and checkpoint, leave under the {START_UP_S:.0f} s of a start-up",
+            flush=True,
+        )
+        return None
     if resumed:
         cmd = [sys.executable, "train.py", "--resume", str(run_dir.relative_to(ROOT))]
         resumes = [*before.get("resumes", []), _resume_kind(run_dir)]
@@ -380,11 +394,9 @@ def run_job(exp: str, job: Job, args) -> dict:
     if args.stop_at_steps:  # a planned stop short of the job's steps: the job stays partial
         cmd = [*cmd, "--stop-at-steps", str(args.stop_at_steps)]
     run_dir.mkdir(parents=True, exist_ok=True)
-    started = time.time()
-    budget = max(1.0, args.deadline - started)
     print(f"[{exp}/{job.name}] {shown(cmd)}", flush=True)
     with open(run_dir / "train.log", "a" if resumed else "w") as log:  # a resumed job's log goes on
-        rc = _train(cmd, log, budget, job_environment(args.parallel), stop_grace(run_dir) if resumed else None)
+        rc = _train(cmd, log, budget, job_environment(args.parallel), grace)
     seeds = seed_progress(run_dir)
     done, end = _reached(seeds, steps)
     wall = round(time.time() - started, 1)
@@ -648,10 +660,7 @@ def main(argv=None) -> int:
     ]
 
     def start(item) -> bool:
-        if time.time() > args.deadline - 30:
-            return False
-        run_job(*item, args)
-        return True
+        return time.time() <= args.deadline - 30 and run_job(*item, args) is not None
 
     # Jobs in order, `parallel` at a time (threads that wait on train.py processes).
     with concurrent.futures.ThreadPoolExecutor(args.parallel) as pool:

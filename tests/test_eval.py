@@ -168,3 +168,20 @@ def test_rollout_stops_early_with_the_returns_of_the_whole_horizon():
     # An episode's length counts the control steps it was alive for, the one that ended it included.
     np.testing.assert_array_equal(whole_lengths, alive.sum(0))
     np.testing.assert_array_equal(lengths, whole_lengths)
+
+
+def test_seeds_stepped_together_equal_each_seed_evaluated_alone(runs):
+    # eval.py steps the seeds of one experiment in one vmapped rollout per morphology; each seed's
+    # returns and lengths must be those of the seed evaluated by itself. They are other programs (a
+    # batched matmul in place of one), so float32 rounding differs; over 20 steps of contact physics
+    # it grows to about 1e-4 of returns of order 1.
+    folders = [runs / "seed0", runs / "seed1"]
+    together = evaluate.evaluate_runs(folders, ["cheetah_2_back", "cheetah_2_front"], 3, False, 20, 0)
+    for folder, table in zip(folders, together, strict=True):
+        alone = evaluate.evaluate_run(folder, ["cheetah_2_back", "cheetah_2_front"], 3, False, 20, 0)
+        assert list(table) == list(alone) == ["cheetah_2_back", "cheetah_2_front"]
+        for name, (returns, lengths) in alone.items():
+            np.testing.assert_allclose(table[name][0], returns, rtol=1e-3, atol=1e-3)
+            np.testing.assert_array_equal(table[name][1], lengths)
+    # The seeds differ, so the test compares two policies, not one twice.
+    assert not np.allclose(together[0]["cheetah_2_back"][0], together[1]["cheetah_2_back"][0])

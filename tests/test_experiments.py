@@ -492,9 +492,9 @@ def test_config_parsers_built_in_threads_at_once():
 
 
 def _run_args(total_steps: int | None, stop_at_steps: int | None = None) -> argparse.Namespace:
-    """What run.main passes run_job: a full-scale call, one job at a time, a minute's budget."""
+    """What run.main passes run_job: a full-scale call, one job at a time, a call's budget."""
     return argparse.Namespace(
-        scale="full", total_steps=total_steps, deadline=time.time() + 60, parallel=1, stop_at_steps=stop_at_steps
+        scale="full", total_steps=total_steps, deadline=time.time() + 540, parallel=1, stop_at_steps=stop_at_steps
     )
 
 
@@ -577,6 +577,34 @@ def test_a_job_stopped_at_planned_steps_stays_partial(tmp_path, monkeypatch, cap
     with pytest.raises(SystemExit):
         run.main(["cpu-topology-walker", "--stop-at-steps", "0"])
     assert "--stop-at-steps must be positive, got 0" in capsys.readouterr().err
+
+
+def test_a_budget_too_short_for_a_start_up_and_an_update_runs_nothing(tmp_path, monkeypatch, capsys):
+    """A resumed TD3 job keeps 1.1 x its slowest update + 30 s for its stop; a budget that leaves
+    less than a start-up before that would stop train.py before it trains (two empty calls of the
+    fifty-fourth attempt): the job is not run, and its folder and record stay as they were."""
+    monkeypatch.setattr(run, "ROOT", tmp_path)
+    monkeypatch.setattr(run, "_train", lambda *a, **k: pytest.fail("train.py started"))
+    monkeypatch.setattr(run, "resumable", lambda *a: True)
+    job = run.EXPERIMENTS["ch6-walker"][0]
+    run_dir = run.run_folder("ch6-walker", job, "full")
+    for seed in range(run.SEEDS):  # 204,800-step updates at 1,600 steps/s: 128 s, so 170.8 s kept
+        (run_dir / f"seed_{seed}").mkdir(parents=True)
+        (run_dir / f"seed_{seed}" / "progress.csv").write_text(
+            "update,env_steps,steps_per_s\n1,204800,0.0\n2,409600,1600.0\n"
+        )
+    record = {"status": "partial", "planned_steps": 10_000_000, "calls": [], "resumes": []}
+    (run_dir / run.JOB_RECORD).write_text(json.dumps(record))
+    args = _run_args(None)
+    args.deadline = time.time() + 195  # 195 - 170.8 < 120
+    assert run.run_job("ch6-walker", job, args) is None
+    assert "not run: 195 s of budget, less the 171 s kept" in capsys.readouterr().out
+    assert json.loads((run_dir / run.JOB_RECORD).read_text()) == record
+    assert not (run_dir / "train.log").exists() and not run.results_dir("ch6-walker", job, "full").exists()
+    monkeypatch.setattr(run, "run_job", lambda *a: None)  # run.main counts it as not started
+    monkeypatch.setattr(run, "_finished", lambda *a: False)
+    assert run.main(["ch6-walker", "--only", "amorpheus", "--budget-s", "195"]) == 0
+    assert "budget spent with 1 job(s) not started" in capsys.readouterr().out
 
 
 def test_a_job_is_finished_at_the_whole_update_short_of_its_planned_steps(tmp_path, monkeypatch):
