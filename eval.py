@@ -7,7 +7,7 @@
 
 Runs `--episodes` episodes per morphology in a jitted batch of its own (the deterministic mean
 action unless `--stochastic`; the morphologies' programs compile side by side, one per core, and
-the seeds of one experiment step together in their morphology's program), prints
+on a GPU the seeds of one experiment step together in their morphology's program), prints
 mean return, its standard error and the mean episode length per morphology, and writes eval.json
 and eval.csv. Several run folders (seeds) aggregate as in the thesis's Table 6.1: the mean over
 seeds of the per-seed means, with the standard error over seeds. --video renders the first run's
@@ -121,31 +121,44 @@ def evaluate_run(run_dir, targets, episodes: int, stochastic: bool, episode_leng
     return evaluate_runs([run_dir], targets, episodes, stochastic, episode_length, seed)[0]
 
 
-def evaluate_runs(runs, targets, episodes: int, stochastic: bool, episode_length: int | None, seed: int):
+def evaluate_runs(
+    runs, targets, episodes: int, stochastic: bool, episode_length: int | None, seed: int, together: bool | None = None
+):
     """`evaluate_run` of every run folder, in order. Each morphology is a batch and a compiled
     rollout of its own, so that the rollouts compile side by side (`_compiled`) and each stops when
-    its own episodes are over. Runs that share the morphology's env and policy (the seeds of one
-    experiment) step together in that rollout, their parameters and normalisers stacked and the
-    rollout vmapped over them: on a GPU, where one step of a small batch costs its latency, three
-    seeds take the time of one. Every run sees the same start states (the key of `seed` and the
-    morphology), as if evaluated alone."""
+    its own episodes are over. With `together` (the default off a CPU), runs that share the
+    morphology's env and policy (the seeds of one experiment) step together in that rollout, their
+    parameters and normalisers stacked and the rollout vmapped over them: on a GPU one step of a
+    small batch costs about its launch latency, so three seeds should take about the time of one. On
+    a CPU, where a step costs its arithmetic, that saves nothing and loses each seed's own early stop
+    (Table 6.1 of three Amorpheus seeds: 122 s together, 95 s one after another; bench/RESULTS.md),
+    so there each run steps alone, all through one compiled program. Either way every run sees the
+    same start states (the key of `seed` and the morphology), as if evaluated alone."""
+    if together is None:
+        together = jax.default_backend() != "cpu"
     key = jax.random.PRNGKey(seed)
-    calls = []  # (env, policy, indices of the runs, stacked arguments)
+    calls = []  # (env, policy, indices of the runs, arguments: stacked over the runs where together)
     for k, name in enumerate(morphologies.resolve(targets)):
         parts = [policy_for(r, [name], episodes, episode_length)[1:] for r in runs]
+        key_k = jax.random.fold_in(key, k)
+        if not together:
+            calls += [(env, policy, [i], (key_k, params, pi)) for i, (env, policy, params, pi) in enumerate(parts)]
+            continue
         groups: dict = {}
         for i, (env, policy, params, pi) in enumerate(parts):
             groups.setdefault((env, policy, jax.tree_util.tree_structure((params, pi))), []).append(i)
         for (env, policy, _), members in groups.items():
             stacked = jax.tree.map(lambda *x: np.stack(x), *[parts[i][2:] for i in members])
-            calls.append((env, policy, members, (jax.random.fold_in(key, k), *stacked)))
+            calls.append((env, policy, members, (key_k, *stacked)))
     start = time.perf_counter()
-    programs = _compiled([(env, policy, not stochastic, args) for env, policy, _, args in calls])
-    print(f"{len(programs)} rollout(s) ready in {time.perf_counter() - start:.1f} s", file=sys.stderr)
+    programs = _compiled([(env, policy, not stochastic, together, args) for env, policy, _, args in calls])
+    print(f"{len(set(map(id, programs)))} rollout(s) ready in {time.perf_counter() - start:.1f} s", file=sys.stderr)
     out = [{} for _ in runs]
     for (env, _, members, args), program in zip(calls, programs, strict=True):
         start = time.perf_counter()
         returns, lengths = jax.device_get(program(*args)[:2])
+        if not together:
+            returns, lengths = returns[None], lengths[None]
         for j, i in enumerate(members):
             out[i][env.names[0]] = (returns[j], lengths[j])
         print(f"  {env.names[0]}: {len(members)} run(s) in {time.perf_counter() - start:.1f} s", file=sys.stderr)
@@ -156,20 +169,20 @@ _PROGRAMS: dict = {}  # compiled rollouts by (env, policy, deterministic, argume
 
 
 def _compiled(calls):
-    """The compiled rollout of each (env, policy, deterministic, args): traced one after another,
-    then compiled in threads, one per core (XLA compiles outside Python's lock), so that a table
-    over seven centipedes compiles in the time of its largest few, not of all seven in one program;
-    kept for the seeds after the first."""
+    """The compiled rollout of each (env, policy, deterministic, over_runs, args): traced one after
+    another, then compiled in threads, one per core (XLA compiles outside Python's lock), so that a
+    table over seven centipedes compiles in the time of its largest few, not of all seven in one
+    program; kept for the seeds after the first."""
 
-    def key(env, policy, deterministic, args):
+    def key(env, policy, deterministic, over_runs, args):
         shapes = tuple((np.shape(x), getattr(x, "dtype", type(x))) for x in jax.tree_util.tree_leaves(args))
-        return env, policy, deterministic, jax.tree_util.tree_structure(args), shapes
+        return env, policy, deterministic, over_runs, jax.tree_util.tree_structure(args), shapes
 
     todo = {}
-    for env, policy, deterministic, args in calls:
-        k = key(env, policy, deterministic, args)
+    for env, policy, deterministic, over_runs, args in calls:
+        k = key(env, policy, deterministic, over_runs, args)
         if k not in _PROGRAMS and k not in todo:
-            todo[k] = rollout.compiled(env, policy, env.episode_length, deterministic, over_runs=True).lower(*args)
+            todo[k] = rollout.compiled(env, policy, env.episode_length, deterministic, over_runs=over_runs).lower(*args)
     with concurrent.futures.ThreadPoolExecutor(max(1, min(len(todo), os.cpu_count() or 1))) as pool:
         _PROGRAMS.update(zip(todo, pool.map(lambda lowered: lowered.compile(), todo.values()), strict=True))
     return [_PROGRAMS[key(*call)] for call in calls]
@@ -186,6 +199,12 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--episode-length", type=int, default=None, help="default: the run's own")
     p.add_argument("--stochastic", action="store_true", help="sample actions instead of the mean")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument(
+        "--seeds-together",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="step the runs (seeds) together, one vmapped rollout per morphology (default: on a GPU, not on a CPU)",
+    )
     p.add_argument("--out", default=None, help="folder for eval.json and eval.csv (default RUN/eval)")
     p.add_argument("--video", default=None, metavar="FILE", help="render a rollout of each morphology (.mp4, .gif)")
     p.add_argument("--attention", default=None, metavar="FILE", help="attention maps of a transformer policy (.png)")
@@ -213,7 +232,9 @@ def main(argv=None) -> int:
     if args.episodes < 1:
         p.error("--episodes must be >= 1")
     try:
-        per_run = evaluate_runs(args.runs, targets, args.episodes, args.stochastic, args.episode_length, args.seed)
+        per_run = evaluate_runs(
+            args.runs, targets, args.episodes, args.stochastic, args.episode_length, args.seed, args.seeds_together
+        )
     except (FileNotFoundError, KeyError, ValueError) as err:
         print(f"error: {err.args[0] if err.args else err}", file=sys.stderr)
         return 1

@@ -171,12 +171,12 @@ def test_rollout_stops_early_with_the_returns_of_the_whole_horizon():
 
 
 def test_seeds_stepped_together_equal_each_seed_evaluated_alone(runs):
-    # eval.py steps the seeds of one experiment in one vmapped rollout per morphology; each seed's
+    # eval.py on a GPU steps the seeds of one experiment in one vmapped rollout per morphology; each seed's
     # returns and lengths must be those of the seed evaluated by itself. They are other programs (a
     # batched matmul in place of one), so float32 rounding differs; over 20 steps of contact physics
     # it grows to about 1e-4 of returns of order 1.
     folders = [runs / "seed0", runs / "seed1"]
-    together = evaluate.evaluate_runs(folders, ["cheetah_2_back", "cheetah_2_front"], 3, False, 20, 0)
+    together = evaluate.evaluate_runs(folders, ["cheetah_2_back", "cheetah_2_front"], 3, False, 20, 0, together=True)
     for folder, table in zip(folders, together, strict=True):
         alone = evaluate.evaluate_run(folder, ["cheetah_2_back", "cheetah_2_front"], 3, False, 20, 0)
         assert list(table) == list(alone) == ["cheetah_2_back", "cheetah_2_front"]
@@ -185,3 +185,11 @@ def test_seeds_stepped_together_equal_each_seed_evaluated_alone(runs):
             np.testing.assert_array_equal(table[name][1], lengths)
     # The seeds differ, so the test compares two policies, not one twice.
     assert not np.allclose(together[0]["cheetah_2_back"][0], together[1]["cheetah_2_back"][0])
+    # --seeds-together asks for the same from the command line (the default on a CPU is alone).
+    out = runs / "together"
+    argv = [*map(str, folders), "--morphologies", "cheetah_2_back,cheetah_2_front", "--out", str(out)]
+    assert evaluate.main([*argv, "--seeds-together", *ARGS]) == 0
+    rows = json.loads((out / "eval.json").read_text())["results"]
+    for row in rows:
+        for table, returns in zip(together, row["per_run_returns"], strict=True):
+            np.testing.assert_array_equal(np.float32(returns), table[row["morphology"]][0])
