@@ -14,7 +14,8 @@ it, run right after training on the same machine (checkpoints of thousands of en
 experiments/runs/, which git ignores). Raw results land in experiments/results/EXP/JOB/: progress
 CSVs per seed, eval.json files and meta.json (command, card, date, wall time, steps and whether the
 run reached its planned steps). A job that already finished is skipped; one that ran out of the
-budget keeps what it logged and is marked partial, so every session adds results. A partial job
+budget keeps what it logged and is marked partial, so every session adds results; one whose budget
+leaves no room for a start-up before its stop signal is not started at all. A partial job
 whose run folder is still there (a later call on the same machine) resumes from its last checkpoint
 (a TD3 job's every CHECKPOINT_EVERY updates, a PPO job's every PPO_CHECKPOINT_STEPS env steps, and
 when stopped); its wall time adds up over the calls. The run folder holds the job's own record
