@@ -3,7 +3,9 @@
 #   bash bench/gpu_collect.sh FOLDER
 # Joins runs.tgz.part-* and checks the whole unpacks before anything is replaced, unpacks it into
 # experiments/runs/ and results.tgz into experiments/results/, keeps the pack as
-# experiments/resume.tgz (what the next checkout carries to a machine), puts the jobs' compilation
+# experiments/resume.tgz (what the next checkout carries to a machine; less the jobs it already held
+# finished: a job that finished in this call stays once, so that its final exports are committed,
+# and git keeps them in that commit's resume.tgz), puts the jobs' compilation
 # cache's parts, if any came, into .carry/ (carry it beside .whl), regenerates docs/results.md, and
 # says how much a call would carry with and without the cache (the limit is 64 MiB). Then commit
 # resume.tgz, results/ and docs/.
@@ -16,8 +18,9 @@ tar -tzf /tmp/runs.tgz > /dev/null
 tar -tzf "$src/results.tgz" > /dev/null
 mkdir -p experiments/runs
 tar -xzf /tmp/runs.tgz -C experiments/runs
+# before results/ is unpacked: a job that finished in this call is judged by the records as they were
+python experiments/run.py --carry-pack /tmp/runs.tgz experiments/resume.tgz
 tar -xzf "$src/results.tgz"
-cp /tmp/runs.tgz experiments/resume.tgz
 rm -rf .carry
 if ls "$src"/jobcache.tgz.part-* > /dev/null 2>&1; then
     mkdir -p .carry

@@ -576,6 +576,50 @@ def pack(out: pathlib.Path, scale: str, runs: pathlib.Path = ROOT / "experiments
     print(f"{out}: {out.stat().st_size / 1e6:.1f} MB; unpack with tar -xzf {out.name} -C experiments/runs", flush=True)
 
 
+def _records(pack: pathlib.Path) -> dict[str, dict]:
+    """{run folder (SCALE/EXP/JOB): its job record} of a pack; {} where there is no pack."""
+    if not pack.is_file():
+        return {}
+    with tarfile.open(pack, "r:gz") as tar:
+        return {
+            str(pathlib.PurePosixPath(m.name).parent): json.loads(tar.extractfile(m).read())
+            for m in tar.getmembers()
+            if m.isfile() and pathlib.PurePosixPath(m.name).name == JOB_RECORD
+        }
+
+
+def _finished_before(folder: str, records: dict[str, dict]) -> bool:
+    """Whether the job of a run folder (SCALE/EXP/JOB) had finished before the pack being
+    collected: by its record in the pack carried until now, or by its meta.json in results/ as it
+    stands (a record that `--eval` judged again here is newer in results/ than in the pack)."""
+    scale, exp, name = folder.split("/")
+    meta = ROOT / ("experiments/results" if scale == "full" else "experiments/results-smoke") / exp / name / "meta.json"
+    if meta.is_file() and json.loads(meta.read_text()).get("status") == "finished":
+        return True
+    return records.get(folder, {}).get("status") == "finished"
+
+
+def carry_pack(new: pathlib.Path, resume: pathlib.Path) -> list[str]:
+    """`resume` (the pack a checkout carries to the next machine) becomes the pack `new`, less the
+    run folders of jobs that had finished before it (`_finished_before`); the folders left out. Run it
+    before the call's results/ are unpacked here.
+
+    A job that finished in the call that packed `new` stays once, so that its final exports are
+    committed (git keeps them in that commit's experiments/resume.tgz); the next collect leaves it
+    out, since the jobs still to train are all a machine needs, and a call's room (64 MiB with the
+    wheels) then holds the compilation cache too (bench/gpu_collect.sh). Written through a
+    temporary file: `resume` is whole or as it was."""
+    records = _records(resume)
+    done = {folder for folder in _records(new) if _finished_before(folder, records)}
+    tmp = resume.with_name(resume.name + ".tmp")
+    with tarfile.open(new, "r:gz") as tar, tarfile.open(tmp, "w:gz") as out:
+        for m in tar.getmembers():
+            if not any(m.name == d or m.name.startswith(d + "/") for d in done):
+                out.addfile(m, tar.extractfile(m) if m.isfile() else None)
+    tmp.replace(resume)
+    return sorted(done)
+
+
 def run_folder(exp: str, job: Job, scale: str) -> pathlib.Path:
     """Where train.py writes the job (checkpoints included; git ignores it)."""
     return ROOT / "experiments/runs" / scale / exp / job.name
@@ -624,6 +668,12 @@ def main(argv=None) -> int:
     )
     p.add_argument("--pack", metavar="TGZ", help="write the run folders without checkpoints to TGZ and exit")
     p.add_argument(
+        "--carry-pack",
+        nargs=2,
+        metavar=("NEW", "RESUME"),
+        help="make RESUME the pack NEW, less the jobs RESUME already held finished, and exit",
+    )
+    p.add_argument(
         "--parallel", type=int, default=1, help="jobs run at once, sharing the GPU (for jobs too small to fill it)"
     )
     args = p.parse_args(argv)
@@ -633,6 +683,11 @@ def main(argv=None) -> int:
         p.error(f"--eval-episodes must be >= 1, got {args.eval_episodes}")
     if args.pack:
         pack(pathlib.Path(args.pack), args.scale, only=args.only)
+        return 0
+    if args.carry_pack:
+        new, resume = map(pathlib.Path, args.carry_pack)
+        for folder in carry_pack(new, resume):
+            print(f"{resume}: left out {folder} (finished before this pack)", flush=True)
         return 0
     unknown = [e for e in args.experiments if e not in ALL_EXPERIMENTS]
     if unknown:

@@ -427,6 +427,56 @@ def test_pack_leaves_the_checkpoints_behind(tmp_path):
         assert [n.split("/")[2] for n in tar.getnames()] == ["amorpheus", "amorpheus"]
 
 
+def test_the_carried_pack_leaves_out_jobs_finished_before_it(tmp_path, monkeypatch, capsys):
+    """What a checkout carries needs only the jobs still to train. A job that finished in the call
+    that packed a pack stays in it once (its final exports get committed); the next pack leaves it
+    out, as it does a job whose results/ record (judged again here) says finished where the pack's
+    says partial. The others are kept byte for byte."""
+    import tarfile  # noqa: PLC0415
+
+    monkeypatch.setattr(run, "ROOT", tmp_path)
+
+    runs = tmp_path / "runs/full"
+    for job in ("ch5-scaling/snowflake-c20", "ch6-walker/amorpheus"):
+        (runs / job / "seed_0/portable").mkdir(parents=True)
+        (runs / job / run.JOB_RECORD).write_text(json.dumps({"status": "partial"}))
+        (runs / job / "seed_0/portable/7.msgpack").write_bytes(bytes(range(256)) * 4)
+    # a job whose name starts like the finished one's stays (the match is on whole folders)
+    (runs / "ch5-scaling/snowflake-c20-b32768").mkdir()
+    (runs / "ch5-scaling/snowflake-c20-b32768/progress.csv").write_text("update\n1\n")
+    resume = tmp_path / "resume.tgz"
+
+    def collect():
+        run.pack(tmp_path / "runs.tgz", "full", runs=tmp_path / "runs")
+        assert run.main(["--carry-pack", str(tmp_path / "runs.tgz"), str(resume)]) == 0
+        with tarfile.open(resume) as tar:
+            export = "full/ch6-walker/amorpheus/seed_0/portable/7.msgpack"
+            return sorted(tar.getnames()), tar.extractfile(export).read() if export in tar.getnames() else None
+
+    everything = sorted(
+        [
+            f"full/{j}/{f}"
+            for j in ("ch5-scaling/snowflake-c20", "ch6-walker/amorpheus")
+            for f in ("job.json", "seed_0/portable/7.msgpack")
+        ]
+        + ["full/ch5-scaling/snowflake-c20-b32768/progress.csv"]
+    )
+    assert collect() == (everything, bytes(range(256)) * 4)  # the first pack: nothing held before
+    (runs / "ch5-scaling/snowflake-c20" / run.JOB_RECORD).write_text(json.dumps({"status": "finished"}))
+    assert collect()[0] == everything  # finished in this call: kept once
+    capsys.readouterr()
+    names, export = collect()  # finished before this pack: left out
+    assert names == [n for n in everything if not n.startswith("full/ch5-scaling/snowflake-c20/")]
+    assert export == bytes(range(256)) * 4
+    assert "left out full/ch5-scaling/snowflake-c20 (finished before this pack)" in capsys.readouterr().out
+    assert not (tmp_path / "resume.tgz.tmp").exists()
+    shutil.rmtree(runs / "ch5-scaling/snowflake-c20")  # the next machine never gets it back
+    results = tmp_path / "experiments/results/ch6-walker/amorpheus"
+    results.mkdir(parents=True)
+    (results / "meta.json").write_text(json.dumps({"status": "finished"}))
+    assert collect()[0] == ["full/ch5-scaling/snowflake-c20-b32768/progress.csv"]
+
+
 @pytest.mark.parametrize("handles", [True, False])
 def test_train_is_asked_to_stop_before_the_budget_ends(tmp_path, monkeypatch, handles):
     """SIGTERM STOP_GRACE_S before the end; a process that ignores it is killed at the end."""
