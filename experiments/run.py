@@ -593,10 +593,7 @@ def _finished_before(folder: str, records: dict[str, dict]) -> bool:
     collected: by its record in the pack carried until now, or by its meta.json in results/ as it
     stands (a record that `--eval` judged again here is newer in results/ than in the pack)."""
     scale, exp, name = folder.split("/")
-    meta = ROOT / ("experiments/results" if scale == "full" else "experiments/results-smoke") / exp / name / "meta.json"
-    if meta.is_file() and json.loads(meta.read_text()).get("status") == "finished":
-        return True
-    return records.get(folder, {}).get("status") == "finished"
+    return _finished(exp, name, scale) or records.get(folder, {}).get("status") == "finished"
 
 
 def carry_pack(new: pathlib.Path, resume: pathlib.Path) -> list[str]:
@@ -626,11 +623,16 @@ def run_folder(exp: str, job: Job, scale: str) -> pathlib.Path:
 
 
 def results_dir(exp: str, job: Job, scale: str) -> pathlib.Path:
-    return ROOT / ("experiments/results" if scale == "full" else "experiments/results-smoke") / exp / job.name
+    return _results_of(exp, job.name, scale)
 
 
-def _finished(exp: str, job: Job, scale: str) -> bool:
-    meta = results_dir(exp, job, scale) / "meta.json"
+def _results_of(exp: str, name: str, scale: str) -> pathlib.Path:
+    return ROOT / ("experiments/results" if scale == "full" else "experiments/results-smoke") / exp / name
+
+
+def _finished(exp: str, name: str, scale: str) -> bool:
+    """Whether results/ records job NAME of `exp` as finished (by name: a pack's run folder names it so)."""
+    meta = _results_of(exp, name, scale) / "meta.json"
     return meta.exists() and json.loads(meta.read_text())["status"] == "finished"
 
 
@@ -712,7 +714,7 @@ def main(argv=None) -> int:
         (exp, job)
         for exp in chosen
         for job in ALL_EXPERIMENTS[exp]
-        if (args.only is None or job.name in args.only) and (args.rerun or not _finished(exp, job, args.scale))
+        if (args.only is None or job.name in args.only) and (args.rerun or not _finished(exp, job.name, args.scale))
     ]
 
     def start(item) -> bool:
