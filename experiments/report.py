@@ -139,6 +139,46 @@ def _eval_cell(row: dict, partial: bool) -> str:
     return text + (" *partial*" if partial else "")
 
 
+def _mean_over_robots(table: dict, robots: list[str]) -> dict | None:
+    """An eval.py table's rows of `robots` as one row: each seed's mean over the robots, then the
+    mean and standard error over seeds (as eval.py gives them per robot). None where a robot, or
+    its per-seed returns, is missing."""
+    if not all(r in table and "per_run_returns" in table[r] for r in robots):
+        return None
+    per_seed = np.mean([[np.mean(x) for x in table[r]["per_run_returns"]] for r in robots], axis=0)
+    se = np.std(per_seed, ddof=1) / np.sqrt(len(per_seed)) if len(per_seed) > 1 else np.nan
+    row = {"mean_return": float(np.mean(per_seed)), "standard_error": float(se)}
+    if all("mean_length" in table[r] for r in robots):
+        row["mean_length"] = float(np.mean([table[r]["mean_length"] for r in robots]))
+    return row
+
+
+def _eval_table(
+    jobs: dict[str, Job],
+    columns: list[str],
+    name: str,
+    what: str,
+    rows: dict[str, list[str]],
+    extra: list[str],
+    mean_row: str | None = None,
+) -> list[str]:
+    """One eval.py table of several jobs as markdown: a row per morphology (`rows`: its cells of the
+    `extra` columns, the thesis's), a column per job ("—" where a job has no such table), with
+    `mean_row` a last row of the mean over those morphologies, and the line saying at what steps
+    its partial columns were evaluated."""
+    lines = ["| " + " | ".join([what, *columns, *extra]) + " |", "|---|" + "---|" * (len(columns) + len(extra))]
+    evals = {n: jobs[n].eval(name) if n in jobs else None for n in columns}
+    partial = {n: jobs[n].eval_partial(name) if n in jobs else False for n in columns}
+    for robot, cells_after in rows.items():
+        cells = [_eval_cell(e[robot], partial[n]) if e and robot in e else "—" for n, e in evals.items()]
+        lines.append("| " + " | ".join([robot, *cells, *cells_after]) + " |")
+    if mean_row:
+        means = {n: _mean_over_robots(e, list(rows)) if e else None for n, e in evals.items()}
+        cells = [_eval_cell(m, partial[n]) if m else "—" for n, m in means.items()]
+        lines.append("| " + " | ".join([mean_row, *cells, *[""] * len(extra)]) + " |")
+    return lines + _partial_evals([jobs[n].eval_note(name) for n in columns if n in jobs and evals[n]])
+
+
 def moving_mean(y: np.ndarray, fraction: float) -> np.ndarray:
     """Each value's mean with the ones before it, over a window of `fraction` of the values (at least
     one; fewer at the start)."""
@@ -348,18 +388,19 @@ def chapter6(walker: dict[str, Job], topology: dict[str, Job], figures: pathlib.
     else:
         lines += ["walker++ (figure 6.4): not run yet.", ""]
     columns = list(walker) or [job.name for job in EXPERIMENTS["ch6-walker"]]  # before any has run
-    lines += [
-        "Zero-shot on the walker++ test robots (Table 6.1):",
-        "",
-        "| test robot | " + " | ".join(columns) + " | thesis Amorpheus | thesis SMP |",
-        "|---|" + "---|" * (len(columns) + 2),
-    ]
-    evals = {n: walker[n].eval("zero-shot") if n in walker else None for n in columns}
-    partial = {n: walker[n].eval_partial("zero-shot") if n in walker else False for n in columns}
-    for robot, thesis in THESIS_ZERO_SHOT.items():
-        cells = [_eval_cell(e[robot], partial[n]) if e and robot in e else "—" for n, e in evals.items()]
-        lines.append(f"| {robot} | " + " | ".join(cells) + f" | {thesis['amorpheus']} | {thesis['smp']} |")
-    lines += _partial_evals([walker[n].eval_note("zero-shot") for n in columns if n in walker and evals[n]])
+    lines += ["Zero-shot on the walker++ test robots (Table 6.1):", ""]
+    thesis = {robot: [t["amorpheus"], t["smp"]] for robot, t in THESIS_ZERO_SHOT.items()}
+    lines += _eval_table(walker, columns, "zero-shot", "test robot", thesis, ["thesis Amorpheus", "thesis SMP"])
+    trained = [r["morphology"] for job in walker.values() for r in (job.eval("train-robots") or {}).values()]
+    if trained:
+        lines += [
+            "",
+            "The same policies on the robots they trained on, deterministic (eval.py; the curve above is",
+            "the training episodes', with exploration noise and, after a call's fresh start states, cut short):",
+            "",
+        ]
+        robots = dict.fromkeys(trained, [])
+        lines += _eval_table(walker, columns, "train-robots", "training robot", robots, [], "mean of the robots")
     lines += ["", "### Topology ablation (figure 6.1)", ""]
     if topology:
         lines += ["| job | final return |", "|---|---|"]

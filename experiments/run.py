@@ -4,7 +4,7 @@
     python experiments/run.py ch5-scaling --budget-s 540      # run what is not finished yet
     python experiments/run.py ch5-scaling --only snowflake-c20 --total-steps 2000000
     python experiments/run.py ch6-walker --parallel 2            # two jobs at once on one GPU
-    python experiments/run.py ch6-walker --eval               # zero-shot tables of the policies as they are
+    python experiments/run.py ch6-walker --eval               # eval.py tables of the policies as they are
     python experiments/run.py ch5-scaling --only snowflake-c20 --eval --eval-episodes 5   # a quick one
     python experiments/run.py cpu-frozen-c6-seeds --stop-at-steps 307200   # stop short, stay partial
     python experiments/report.py                              # docs/results.md from the results
@@ -120,7 +120,12 @@ FROZEN = {  # figure 5.6: train one group, freeze the rest (the snowflake preset
     "train-decoder": "encoder,embedding,messages,updater",
 }
 _FROZEN_BASE = _centipede("snowflake", 6, envs=_FROZEN_ENVS)  # figure 5.6's jobs: this one with groups frozen
-_ZERO_SHOT = (Eval("zero-shot", ("--benchmark", "walker++", "--split", "test")),)
+# Table 6.1, and beside the training curve (exploration noise, episodes cut short where a call's
+# fresh start states begin) the deterministic return on the four robots it trained on
+_WALKER_EVALS = (
+    Eval("zero-shot", ("--benchmark", "walker++", "--split", "test")),
+    Eval("train-robots", ("--benchmark", "walker++", "--split", "train")),
+)
 
 
 def _walker(kind: str, topology: str | None = None, evals=(), sized=_TD3_GPU) -> Job:
@@ -168,7 +173,7 @@ EXPERIMENTS: dict[str, tuple[Job, ...]] = {
         for name, groups in FROZEN.items()
     ),
     # figure 6.4 and table 6.1
-    "ch6-walker": (_walker("transformer", evals=_ZERO_SHOT), _walker("smp", evals=_ZERO_SHOT)),
+    "ch6-walker": (_walker("transformer", evals=_WALKER_EVALS), _walker("smp", evals=_WALKER_EVALS)),
     # figure 6.1
     "ch6-topology": tuple(_walker(kind, topology) for kind, topology in _TOPOLOGY_JOBS),
 }

@@ -687,6 +687,11 @@ def test_a_job_is_finished_at_the_whole_update_short_of_its_planned_steps(tmp_pa
     assert json.loads((run_dir / run.JOB_RECORD).read_text())["status"] == "finished"
 
 
+def meta_evals(run_dir: pathlib.Path) -> set[str]:
+    """The names of the eval.py tables a job's record holds."""
+    return set(json.loads((run_dir / run.JOB_RECORD).read_text())["evals"])
+
+
 def _walker_run_folder(tmp_path, monkeypatch, steps: int):
     """The ch6-walker job's run folder under a temporary root, its seeds logged to `steps` env steps."""
     monkeypatch.setattr(run, "ROOT", tmp_path)
@@ -712,20 +717,29 @@ def test_eval_of_a_partial_job_is_kept_and_marked_with_its_steps(tmp_path, monke
         out = kwargs["cwd"] / cmd[cmd.index("--out") + 1]  # eval.py runs in the root, given relative paths
         assert not pathlib.Path(cmd[2]).is_absolute()
         out.mkdir(parents=True, exist_ok=True)
+        split = cmd[cmd.index("--split") + 1]  # Table 6.1's test robots, then the training robots
         rows = [{"morphology": "walker_3_main", "mean_return": 120.0, "standard_error": 7.0}]
+        if split == "train":  # two robots, per-seed returns for the mean row (episodes of 10 and 20 steps)
+            returns = {"walker_2_main": [[100.0, 200.0], [300.0], [200.0]], "walker_4_main": [[50.0], [100.0], [350.0]]}
+            rows = [
+                {"morphology": r, "mean_return": 9.0, "standard_error": 1.0, "mean_length": n, "per_run_returns": x}
+                for (r, x), n in zip(returns.items(), (10.0, 20.0), strict=True)
+            ]
         (out / "eval.json").write_text(json.dumps({"results": rows}))
         return argparse.Namespace(returncode=0, stdout="table\n", stderr="")
 
     monkeypatch.setattr(run.subprocess, "run", fake_eval)
     assert run.main([exp, "--only", job.name, "--eval"]) == 0
-    assert len(seen) == 1 and seen[0][seen[0].index("--episodes") + 1] == "100"
+    assert [c[c.index("--split") + 1] for c in seen] == ["test", "train"]
+    assert all(c[c.index("--episodes") + 1] == "100" for c in seen)
+    assert meta_evals(run_dir) == {"zero-shot", "train-robots"}
     meta = json.loads((run_dir / run.JOB_RECORD).read_text())
     assert meta["evals"]["zero-shot"]["env_steps"] == 200 and meta["evals"]["zero-shot"]["exit"] == 0
     results = run.results_dir(exp, job, "full")
     assert json.loads((results / "meta.json").read_text()) == meta
     # a quicker table: fewer episodes, passed to eval.py and recorded beside the table
     assert run.main([exp, "--only", job.name, "--eval", "--eval-episodes", "5"]) == 0
-    assert seen[1][seen[1].index("--episodes") + 1] == "5"
+    assert seen[2][seen[2].index("--episodes") + 1] == "5"
     meta = json.loads((run_dir / run.JOB_RECORD).read_text())
     assert meta["evals"]["zero-shot"]["episodes"] == 5
     with pytest.raises(SystemExit):
@@ -738,6 +752,9 @@ def test_eval_of_a_partial_job_is_kept_and_marked_with_its_steps(tmp_path, monke
         (results / f"seed_{seed}.csv").write_text("update,env_steps,mean_return\n1,100,10\n2,200,20\n")
     text = report.report(tmp_path / "experiments/results", tmp_path / "docs" / "results.md")
     assert "| walker_3_main | 120 (7) *partial* |" in text
+    assert "| training robot | amorpheus |" in text and "| walker_2_main | 9.000 (1.000), 10 steps *partial* |" in text
+    # per seed, the mean over the two robots: 100, 200, 275 -> 191.7, s.e. std([100, 200, 275]) / sqrt(3) = 50.7
+    assert "| mean of the robots | 192 (51), 15 steps *partial* |" in text
     note = "*partial*: amorpheus: policies at 200 of 1,000 env steps per seed, 5 episodes per seed and robot, evaluated"
     assert note in text
 
