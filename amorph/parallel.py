@@ -84,12 +84,12 @@ class Lifted:
         return device_mesh(self.devices)
 
     def _over_seeds(self, fn):
-        """`fn` (a learner's update) over the seeds axis. A learner that branches on its update
-        counter (`takes_counter`) gets it unbatched: every seed is at the same update."""
+        """`fn` (a learner's update) over the seeds axis. A learner that branches on values every
+        seed shares (its update counter: `shared`) gets them unbatched, beside the seeds' states."""
         if len(self.seeds) == 1:
             return fn
-        if getattr(self.learner, "takes_counter", False):
-            return lambda state: jax.vmap(fn, in_axes=(0, None))(state, state.update[0])
+        if hasattr(self.learner, "shared"):
+            return lambda state: jax.vmap(fn, in_axes=(0, None))(state, self.learner.shared(state))
         return jax.vmap(fn)
 
     def _init_device(self, device):

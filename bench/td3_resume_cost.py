@@ -3,10 +3,12 @@
 A TD3 job that moves to another machine leaves its replay buffer behind (GBs), and, carried lean
 (experiments/run.py --pack), also its optimiser state and target networks. This trains a small
 TD3 run on cheetah_2_back (MLP policy, as tests/test_td3.py's learning test), stops it halfway,
-and continues it three ways from the same point: from its checkpoint (exact: the same as never
+and continues it four ways from the same point: from its checkpoint (exact: the same as never
 stopping), from its full portable export (empty buffer), from a lean export (empty buffer, fresh
-Adam, targets set to the parameters). It prints each way's mean reward per control step over the
-first and the last updates after the stop, mean over seeds.
+Adam, targets set to the parameters), and from a lean export with `td3.refill_updates` (`--refill`
+updates that collect with the policy before gradient steps resume; the run's config.json is given
+the setting, which changes nothing before the stop). It prints each way's mean reward per control
+step over the first and the last updates after the stop, mean over seeds.
 
     python bench/td3_resume_cost.py --updates 40 --seeds 2
 """
@@ -17,6 +19,7 @@ import amorph.xla_flags  # noqa: F401  (first: a CPU flag MJX needs must be set 
 
 # isort: split
 import argparse  # noqa: E402
+import dataclasses  # noqa: E402
 import json  # noqa: E402
 import pathlib  # noqa: E402
 import shutil  # noqa: E402
@@ -60,6 +63,7 @@ def main() -> None:
     p.add_argument("--updates", type=int, default=40)
     p.add_argument("--seeds", type=int, default=2)
     p.add_argument("--window", type=int, default=5, help="updates averaged after the stop and at the end")
+    p.add_argument("--refill", type=int, default=5, help="td3.refill_updates of the fourth way")
     args = p.parse_args()
     cfg, half = config(args.updates, args.seeds), args.updates // 2
     root = pathlib.Path(tempfile.mkdtemp())
@@ -69,8 +73,12 @@ def main() -> None:
     for seed_dir in checkpoint.seed_dirs(cfg, root / "lean"):
         export = checkpoint.portable_dir(seed_dir) / f"{checkpoint.latest_portable(seed_dir)}.msgpack"
         export.write_bytes(checkpoint.lean_export(export.read_bytes()))
+    refill = f"lean+refill{args.refill}"
+    shutil.copytree(root / "lean", root / refill)
+    refilled = dataclasses.replace(cfg, td3=dataclasses.replace(cfg.td3, refill_updates=args.refill))
+    checkpoint.write_config(root / refill, refilled)
     before = rewards(root / "checkpoint", args.seeds)[:, half - args.window : half].mean()
-    for way in ("checkpoint", "export", "lean"):
+    for way in ("checkpoint", "export", "lean", refill):
         train.run(checkpoint.read_config(root / way), root / way, resume=True)
         after = rewards(root / way, args.seeds)[:, half:]
         row = {

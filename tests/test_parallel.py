@@ -54,11 +54,17 @@ def test_seeds_are_vmapped_and_independent():
         np.testing.assert_allclose(a, b, rtol=2e-4, atol=2e-5)
 
 
-def _bandit_td3(warmup: int):
+def _bandit_td3(warmup: int, refill: int = 0):
     env = ProbeEnv("bandit", envs.load("cheetah_2_back"), num_envs=8)
     policy = make_policy(PolicyConfig(kind="transformer", topology="none", d_model=16), GraphSpec.from_env(env, "none"))
     config = TD3Config(
-        num_envs=8, batch_size=16, warmup=warmup, replay_size=256, steps_per_update=2, updates_per_step=1 / 4
+        num_envs=8,
+        batch_size=16,
+        warmup=warmup,
+        replay_size=256,
+        steps_per_update=2,
+        updates_per_step=1 / 4,
+        refill_updates=refill,
     )
     return TD3(env, policy, config, total_steps=10**4)
 
@@ -177,3 +183,30 @@ if __name__ == "__main__":
     faulthandler.dump_traceback_later(_CHILD_LIMIT_S, exit=True)  # a hang fails with its Python stack
     jax.config.update("jax_compilation_cache_dir", str(pathlib.Path(tempfile.gettempdir()) / "amorph-test-jax-cache"))
     _child(pathlib.Path(sys.argv[1]))
+
+
+def test_td3_seeds_refill_an_emptied_buffer_before_they_learn_again():
+    """`refill_updates`: after the buffer is emptied (a resume from a portable export), that many
+    updates collect and take no gradient step, the cond a branch over vmapped seeds as in warm-up;
+    a run from its start learns as with none."""
+    runner = Lifted(_bandit_td3(warmup=16, refill=2), seeds=[0, 1], devices=1)  # warm-up: update 0 collects at random
+    learner = runner.learner
+    # buffer of 32 rows, 2 per update: (counter, rows filled before it) -> whether it learns
+    assert learner.capacity == 32 and learner.config.steps_per_update == 2
+    assert [bool(learner.learning(c, min(2 * c, 32))) for c in (0, 1, 5, 40)] == [True] * 4  # never emptied
+    assert [bool(learner.learning(9, f)) for f in (0, 2, 4)] == [False, False, True]  # emptied: 2 updates first
+    assert [bool(learner.learning(100, f)) for f in (0, 2, 4)] == [False, False, True]  # (a full buffer's 32 rows)
+    assert bool(_bandit_td3(warmup=16).learning(9, 0))  # without a refill, at once
+    state = runner.init()
+    assert "cond[" in str(jax.make_jaxpr(runner._over_seeds(learner.update))(state))
+    update, per_update = runner.update(), learner.rounds * learner.config.policy_delay
+    grad_steps, losses = [], []
+    for empty in (False, False, True, False, False, False):
+        if empty:  # what a resume from a portable export leaves: no rows
+            state = state.replace(replay=state.replay.replace(size=state.replay.size * 0, pos=state.replay.pos * 0))
+        state, metrics = update(state)
+        grad_steps.append(np.asarray(state.grad_steps).tolist())
+        losses.append(bool(np.isfinite(metrics["critic_loss"]).all()))
+    assert grad_steps == [[n * per_update] * 2 for n in (1, 2, 2, 2, 3, 4)]
+    assert losses == [True, True, False, False, True, True]  # no gradient step, no loss logged
+    assert np.asarray(state.replay.size).tolist() == [8, 8]  # the 4 updates since, 2 rows each

@@ -51,6 +51,10 @@ class TD3Config:
     updates_per_step: float = 1.0  # gradient steps per environment step (over all morphologies)
     steps_per_update: int = 50  # control steps collected per jitted update
     unroll: int = 1  # rounds per iteration of the gradient loop (same numbers; fewer, longer GPU loop steps)
+    # after a resume that emptied the replay buffer (from a portable export, on another machine):
+    # updates that collect with the policy and take no gradient step, so that learning goes on
+    # from more than one update's states (0: at once; a run from its start is not affected)
+    refill_updates: int = 0
 
     def __post_init__(self):
         for name in ("num_envs", "batch_size", "policy_delay", "replay_size", "steps_per_update", "unroll"):
@@ -60,7 +64,7 @@ class TD3Config:
             raise ValueError(f"td3.gamma must be in (0, 1], got {self.gamma}")
         if not 0 < self.tau <= 1:
             raise ValueError(f"td3.tau must be in (0, 1], got {self.tau}")
-        for name in ("policy_noise", "noise_clip", "exploration_noise", "warmup"):
+        for name in ("policy_noise", "noise_clip", "exploration_noise", "warmup", "refill_updates"):
             if getattr(self, name) < 0:
                 raise ValueError(f"td3.{name} must be >= 0, got {getattr(self, name)}")
         if self.lr <= 0 or self.max_grad_norm <= 0 or self.updates_per_step <= 0:
@@ -303,16 +307,29 @@ class TD3:
         carry, metrics = jax.lax.scan(one_round, carry, keys, unroll=min(self.config.unroll, self.rounds))
         return carry, jax.tree.map(jnp.mean, metrics)
 
-    # The seeds of a run take their updates together, so `Lifted` passes the update counter once,
-    # unbatched, beside the seeds' states: the warm-up's cond on it then stays a branch under the
-    # vmap over seeds. On the seeds' own (batched) counters it would become a select that runs
-    # the gradient steps during warm-up too.
-    takes_counter = True
+    # The seeds of a run take their updates together and fill their buffers alike, so `Lifted`
+    # passes the update counter and the buffer's fill once, unbatched, beside the seeds' states
+    # (`shared`): the cond on them then stays a branch under the vmap over seeds. On the seeds' own
+    # (batched) values it would become a select that runs the gradient steps during warm-up too.
+    def shared(self, state: TD3State) -> tuple[jax.Array, jax.Array]:
+        """The update counter and the replay buffer's filled rows of a state stacked over seeds (the
+        same in every seed): `update`'s `shared`."""
+        return state.update[0], state.replay.size[0]
 
-    def update(self, state: TD3State, counter: jax.Array | None = None) -> tuple[TD3State, dict]:
-        """One collect-store-train cycle; no gradient steps during warm-up. `counter`: the update
-        counter where it is shared by several seeds' states (default: `state.update`)."""
-        counter = state.update if counter is None else counter
+    def learning(self, counter, filled) -> jax.Array:
+        """Whether the update at `counter`, on a buffer of `filled` rows before it adds its own, takes
+        gradient steps: past the warm-up, and, where the buffer holds fewer rows than the updates
+        so far wrote (it was emptied by a resume), once it has `refill_updates` updates' rows."""
+        t, c = self.config.steps_per_update, self.config
+        written = jnp.minimum(t * (counter + 1), self.capacity)  # what an uninterrupted run holds
+        needed = jnp.minimum((c.refill_updates + 1) * t, written)
+        return (counter + 1 >= self.warmup_updates) & (jnp.minimum(filled + t, self.capacity) >= needed)
+
+    def update(self, state: TD3State, shared: tuple | None = None) -> tuple[TD3State, dict]:
+        """One collect-store-train cycle; no gradient steps during warm-up or a refill. `shared`:
+        the update counter and the buffer's filled rows where several seeds' states share them
+        (default: this state's, `state.update` and `state.replay.size`)."""
+        counter, filled = (state.update, state.replay.size) if shared is None else shared
         key, k_collect, k_train = jax.random.split(state.key, 3)
         env_state, (rows, done, final_return, final_length) = self._collect(state, counter, k_collect)
         replay = state.replay.add(rows)
@@ -323,7 +340,7 @@ class TD3:
         def skip(carry):  # no gradient step, so no loss to log: nan (the CSV's "nan", no TensorBoard point)
             return carry, {name: jnp.full((), jnp.nan) for name in self.LOSSES}
 
-        learning = counter + 1 >= self.warmup_updates
+        learning = self.learning(counter, filled)
         carry = (state.params, state.target, state.opt_state)
         (params, target, opt_state), metrics = jax.lax.cond(learning, train, skip, carry)
         metrics = pmean(metrics, self.axis_name)
