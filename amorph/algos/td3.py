@@ -51,10 +51,8 @@ class TD3Config:
     updates_per_step: float = 1.0  # gradient steps per environment step (over all morphologies)
     steps_per_update: int = 50  # control steps collected per jitted update
     unroll: int = 1  # rounds per iteration of the gradient loop (same numbers; fewer, longer GPU loop steps)
-    # after a resume that emptied the replay buffer (from a portable export, on another machine):
-    # updates that collect with the policy and take no gradient step, so that learning goes on
-    # from more than one update's states (0: at once; a run from its start is not affected)
-    refill_updates: int = 0
+    # (a resume from a portable export, on another machine, empties the buffer; a run from its start is not affected)
+    refill_updates: int = 0  # after a resume that emptied the buffer: updates that collect, with no gradient step
 
     def __post_init__(self):
         for name in ("num_envs", "batch_size", "policy_delay", "replay_size", "steps_per_update", "unroll"):
@@ -320,9 +318,9 @@ class TD3:
         """Whether the update at `counter`, on a buffer of `filled` rows before it adds its own, takes
         gradient steps: past the warm-up, and, where the buffer holds fewer rows than the updates
         so far wrote (it was emptied by a resume), once it has `refill_updates` updates' rows."""
-        t, c = self.config.steps_per_update, self.config
+        t = self.config.steps_per_update
         written = jnp.minimum(t * (counter + 1), self.capacity)  # what an uninterrupted run holds
-        needed = jnp.minimum((c.refill_updates + 1) * t, written)
+        needed = jnp.minimum((self.config.refill_updates + 1) * t, written)
         return (counter + 1 >= self.warmup_updates) & (jnp.minimum(filled + t, self.capacity) >= needed)
 
     def update(self, state: TD3State, shared: tuple | None = None) -> tuple[TD3State, dict]:
