@@ -74,6 +74,14 @@ class Job:
         se = float(np.std(per_seed, ddof=1) / np.sqrt(len(per_seed))) if len(per_seed) > 1 else float("nan")
         return float(np.mean(per_seed)), se, len(per_seed)
 
+    def fresh_starts(self) -> list[int]:
+        """The env steps per seed at which a call went on from the job's export rather than its
+        checkpoint (fresh environments; for TD3 an emptied replay buffer): call i + 1 began where
+        call i ended, as `resumes[i]` of the record says."""
+        calls, resumes = self.meta.get("calls", []), self.meta.get("resumes", [])
+        steps = [calls[i].get("env_steps") for i, how in enumerate(resumes[: len(calls) - 1]) if how != "checkpoint"]
+        return sorted({s for s in steps if s is not None})  # (a record's calls before they logged steps: none)
+
     def with_seeds_of(self, more: Job) -> Job:
         """This job with the seeds of `more` (the same job run again from other seeds) beside its own:
         at the steps both have reached, partial where either is."""
@@ -216,10 +224,12 @@ def _save(fig, ax, title: str, xlabel: str, ylabel: str, path: pathlib.Path):
 
 def _plot_curves(groups: dict[str, Job], metric: str, title: str, path: pathlib.Path, ylabel: str, smooth: float = 0.0):
     """Mean over seeds (band: standard error) of `metric` per job; with `smooth`, each seed's curve
-    is first a moving mean over that fraction of its updates (the title says so)."""
+    is first a moving mean over that fraction of its updates (the title says so). A dotted line in
+    the job's colour marks each step where it went on from its export (`Job.fresh_starts`)."""
     fig, ax = _axes()
     if smooth:
         title += f"\n(moving mean over {smooth:.0%} of the updates)"
+    marked = False
     for label, job in groups.items():
         curves = [(x, moving_mean(y, smooth)) for x, y in job.curves(metric)] if smooth else job.curves(metric)
         if not curves:
@@ -227,6 +237,10 @@ def _plot_curves(groups: dict[str, Job], metric: str, title: str, path: pathlib.
         steps, mean, se = group_curve(curves)
         line = ax.plot(steps, mean, label=label + (" (partial)" if job.partial else ""))[0]
         ax.fill_between(steps, mean - se, mean + se, color=line.get_color(), alpha=0.2)
+        for step in job.fresh_starts():
+            note = None if marked else "went on from an export: fresh environments (TD3: buffer emptied)"
+            ax.axvline(step, color=line.get_color(), linestyle=":", linewidth=1, alpha=0.7, label=note)
+            marked = True
     _save(fig, ax, title, "environment steps", ylabel, path)
 
 

@@ -127,7 +127,9 @@ def test_report_final_returns_by_hand(tmp_path):
     rows = lambda a, b: [(s, 0.0, 0.5) for s in range(100, 900, 100)] + [(900, a, 0.1), (1000, b, 0.3)]  # noqa: E731
     _job(results / "ch5-scaling" / "snowflake-c20", "finished", [rows(10, 30), rows(50, 70), rows(30, 50)])
     resumes = ["checkpoint", run.PORTABLE_TD3, "checkpoint"]  # (a PPO job's record would not say so)
-    _job(results / "ch5-scaling" / "mlp-c20", "partial", [rows(100, 100)], resumes=resumes, calls=[{}] * 4)
+    calls = [{"env_steps": s} for s in (300, 600, 900, 1000)]  # call 3 began at 600 steps, from the export
+    _job(results / "ch5-scaling" / "mlp-c20", "partial", [rows(100, 100)], resumes=resumes, calls=calls)
+    assert report.Job(results / "ch5-scaling" / "mlp-c20").fresh_starts() == [600]
     early = [(s, s / 10, 0.1) for s in range(100, 600, 100)]  # partial at 500 steps: return 50 there
     _job(results / "ch5-minibatch" / "snowflake-c20-mb2048", "partial", [early, early])
     transfer = results / "ch5-scaling" / "snowflake-c20" / "eval-transfer"
