@@ -689,11 +689,6 @@ def test_a_job_is_finished_at_the_whole_update_short_of_its_planned_steps(tmp_pa
     assert json.loads((run_dir / run.JOB_RECORD).read_text())["status"] == "finished"
 
 
-def meta_evals(run_dir: pathlib.Path) -> set[str]:
-    """The names of the eval.py tables a job's record holds."""
-    return set(json.loads((run_dir / run.JOB_RECORD).read_text())["evals"])
-
-
 def _walker_run_folder(tmp_path, monkeypatch, steps: int):
     """The ch6-walker job's run folder under a temporary root, its seeds logged to `steps` env steps."""
     monkeypatch.setattr(run, "ROOT", tmp_path)
@@ -734,8 +729,8 @@ def test_eval_of_a_partial_job_is_kept_and_marked_with_its_steps(tmp_path, monke
     assert run.main([exp, "--only", job.name, "--eval"]) == 0
     assert [c[c.index("--split") + 1] for c in seen] == ["test", "train"]
     assert all(c[c.index("--episodes") + 1] == "100" for c in seen)
-    assert meta_evals(run_dir) == {"zero-shot", "train-robots"}
     meta = json.loads((run_dir / run.JOB_RECORD).read_text())
+    assert set(meta["evals"]) == {"zero-shot", "train-robots"}
     assert meta["evals"]["zero-shot"]["env_steps"] == 200 and meta["evals"]["zero-shot"]["exit"] == 0
     results = run.results_dir(exp, job, "full")
     assert json.loads((results / "meta.json").read_text()) == meta

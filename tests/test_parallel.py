@@ -93,6 +93,33 @@ def test_td3_seeds_skip_their_gradient_steps_during_warm_up():
         np.testing.assert_allclose(a, b, rtol=2e-4, atol=2e-5)
 
 
+def test_td3_seeds_refill_an_emptied_buffer_before_they_learn_again():
+    """`refill_updates`: after the buffer is emptied (a resume from a portable export), that many
+    updates collect and take no gradient step, the cond a branch over vmapped seeds as in warm-up;
+    a run from its start learns as with none."""
+    runner = Lifted(_bandit_td3(warmup=16, refill=2), seeds=[0, 1], devices=1)  # warm-up: update 0 collects at random
+    learner = runner.learner
+    # buffer of 32 rows, 2 per update: (counter, rows filled before it) -> whether it learns
+    assert learner.capacity == 32 and learner.config.steps_per_update == 2
+    assert [bool(learner.learning(c, min(2 * c, 32))) for c in (0, 1, 5, 40)] == [True] * 4  # never emptied
+    assert [bool(learner.learning(9, f)) for f in (0, 2, 4)] == [False, False, True]  # emptied: 2 updates first
+    assert [bool(learner.learning(100, f)) for f in (0, 2, 4)] == [False, False, True]  # past a full buffer too
+    assert bool(_bandit_td3(warmup=16).learning(9, 0))  # without a refill, at once
+    state = runner.init()
+    assert "cond[" in str(jax.make_jaxpr(runner._over_seeds(learner.update))(state))
+    update, per_update = runner.update(), learner.rounds * learner.config.policy_delay
+    grad_steps, losses = [], []
+    for empty in (False, False, True, False, False, False):
+        if empty:  # what a resume from a portable export leaves: no rows
+            state = state.replace(replay=state.replay.replace(size=state.replay.size * 0, pos=state.replay.pos * 0))
+        state, metrics = update(state)
+        grad_steps.append(np.asarray(state.grad_steps).tolist())
+        losses.append(bool(np.isfinite(metrics["critic_loss"]).all()))
+    assert grad_steps == [[n * per_update] * 2 for n in (1, 2, 2, 2, 3, 4)]
+    assert losses == [True, True, False, False, True, True]  # no gradient step, no loss logged
+    assert np.asarray(state.replay.size).tolist() == [8, 8]  # the 4 updates since, 2 rows each
+
+
 def test_own_buffers_copies_only_a_buffer_held_twice():
     x, y = jnp.arange(3.0), jnp.ones(2)
     out = own_buffers({"a": x, "b": x, "c": y})
@@ -183,30 +210,3 @@ if __name__ == "__main__":
     faulthandler.dump_traceback_later(_CHILD_LIMIT_S, exit=True)  # a hang fails with its Python stack
     jax.config.update("jax_compilation_cache_dir", str(pathlib.Path(tempfile.gettempdir()) / "amorph-test-jax-cache"))
     _child(pathlib.Path(sys.argv[1]))
-
-
-def test_td3_seeds_refill_an_emptied_buffer_before_they_learn_again():
-    """`refill_updates`: after the buffer is emptied (a resume from a portable export), that many
-    updates collect and take no gradient step, the cond a branch over vmapped seeds as in warm-up;
-    a run from its start learns as with none."""
-    runner = Lifted(_bandit_td3(warmup=16, refill=2), seeds=[0, 1], devices=1)  # warm-up: update 0 collects at random
-    learner = runner.learner
-    # buffer of 32 rows, 2 per update: (counter, rows filled before it) -> whether it learns
-    assert learner.capacity == 32 and learner.config.steps_per_update == 2
-    assert [bool(learner.learning(c, min(2 * c, 32))) for c in (0, 1, 5, 40)] == [True] * 4  # never emptied
-    assert [bool(learner.learning(9, f)) for f in (0, 2, 4)] == [False, False, True]  # emptied: 2 updates first
-    assert [bool(learner.learning(100, f)) for f in (0, 2, 4)] == [False, False, True]  # (a full buffer's 32 rows)
-    assert bool(_bandit_td3(warmup=16).learning(9, 0))  # without a refill, at once
-    state = runner.init()
-    assert "cond[" in str(jax.make_jaxpr(runner._over_seeds(learner.update))(state))
-    update, per_update = runner.update(), learner.rounds * learner.config.policy_delay
-    grad_steps, losses = [], []
-    for empty in (False, False, True, False, False, False):
-        if empty:  # what a resume from a portable export leaves: no rows
-            state = state.replace(replay=state.replay.replace(size=state.replay.size * 0, pos=state.replay.pos * 0))
-        state, metrics = update(state)
-        grad_steps.append(np.asarray(state.grad_steps).tolist())
-        losses.append(bool(np.isfinite(metrics["critic_loss"]).all()))
-    assert grad_steps == [[n * per_update] * 2 for n in (1, 2, 2, 2, 3, 4)]
-    assert losses == [True, True, False, False, True, True]  # no gradient step, no loss logged
-    assert np.asarray(state.replay.size).tolist() == [8, 8]  # the 4 updates since, 2 rows each
