@@ -392,7 +392,7 @@ def frozen(jobs: dict[str, Job], figures: pathlib.Path, rel: str) -> list[str]:
 def chapter6(walker: dict[str, Job], topology: dict[str, Job], figures: pathlib.Path, rel: str) -> list[str]:
     lines = ["## Chapter 6: Amorpheus", ""]
     if walker:
-        lines += ["| walker++ train (TD3) | final return over the 4 robots |", "|---|---|"]
+        lines += ["| walker++ train (TD3) | training return over the 4 robots, last 10% of the steps |", "|---|---|"]
         for name, job in walker.items():
             lines.append(f"| {name} | {_fmt(*job.final('mean_return')[:2], job.partial)} |")
         _plot_curves(
