@@ -37,6 +37,12 @@ THESIS_ZERO_SHOT = {  # Table 6.1 (walker rows): mean (s.e.) over 3 seeds x 100 
 }
 
 
+def _mean_and_se(per_seed) -> tuple[float, float]:
+    """The mean over seeds of per-seed values and its standard error (nan for one seed)."""
+    se = float(np.std(per_seed, ddof=1) / np.sqrt(len(per_seed))) if len(per_seed) > 1 else float("nan")
+    return float(np.mean(per_seed)), se
+
+
 def _columns(path: pathlib.Path) -> list[str]:
     with path.open() as f:
         return f.readline().strip().split(",")
@@ -71,8 +77,7 @@ class Job:
                 per_seed.append(float(np.mean(y[last])))
         if not per_seed:
             return float("nan"), float("nan"), 0
-        se = float(np.std(per_seed, ddof=1) / np.sqrt(len(per_seed))) if len(per_seed) > 1 else float("nan")
-        return float(np.mean(per_seed)), se, len(per_seed)
+        return (*_mean_and_se(per_seed), len(per_seed))
 
     def fresh_starts(self) -> list[int]:
         """The env steps per seed at which a call went on from the job's export rather than its
@@ -154,8 +159,8 @@ def _mean_over_robots(table: dict, robots: list[str]) -> dict | None:
     if not all(r in table and "per_run_returns" in table[r] for r in robots):
         return None
     per_seed = np.mean([[np.mean(x) for x in table[r]["per_run_returns"]] for r in robots], axis=0)
-    se = np.std(per_seed, ddof=1) / np.sqrt(len(per_seed)) if len(per_seed) > 1 else np.nan
-    row = {"mean_return": float(np.mean(per_seed)), "standard_error": float(se)}
+    mean, se = _mean_and_se(per_seed)
+    row = {"mean_return": mean, "standard_error": se}
     if all("mean_length" in table[r] for r in robots):
         row["mean_length"] = float(np.mean([table[r]["mean_length"] for r in robots]))
     return row
