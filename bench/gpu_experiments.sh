@@ -10,8 +10,10 @@
 # fresh machine of the same card skips the job's cold compile (299 s of start-up on an H200,
 # forty-ninth attempt; keys hold the card, so another card's cache is only a miss). Writes
 # OUT/runs.tgz.part-* (15 MB each: a file that comes back holds at most 16 MiB), OUT/results.tgz
-# (experiments/results) and, where the whole still fits what comes back (8 files, 64 MiB), the
-# cache in 15 MB parts. Then, here,
+# (the files of experiments/results that this call wrote: on a warm machine the others are this
+# checkout's copies, older than what an earlier call of a chain brought back, and would overwrite
+# it when the calls are collected in order) and, where the whole still fits what comes back
+# (8 files, 64 MiB), the cache in 15 MB parts. Then, here,
 # `bash bench/gpu_collect.sh FOLDER` unpacks them and keeps the pack as experiments/resume.tgz;
 # commit it with experiments/results/ and docs/, so that a later session (whose checkout holds no
 # ignored files) continues the jobs. Calls chained on one warm machine (the device keeps ignored
@@ -25,10 +27,11 @@ mkdir -p experiments/runs
 export JAX_COMPILATION_CACHE_DIR=/tmp/jobcache
 ls .carry/jobcache.tgz.part-* > /dev/null 2>&1 && cat .carry/jobcache.tgz.part-* | tar --keep-newer-files -xzf - -C /tmp 2>/dev/null
 card | tee "$out/card.txt"
+started=$(mktemp)  # what experiments/run.py writes after this is this call's
 python3 experiments/run.py "$@" 2>&1 | quiet
 python3 experiments/run.py --pack /tmp/runs.tgz
 split -b 15000000 /tmp/runs.tgz "$out/runs.tgz.part-"
-tar -czf "$out/results.tgz" experiments/results
+find experiments/results -type f -newer "$started" | tar -czf "$out/results.tgz" -T -
 rm -f /tmp/jobcache.tgz
 [ -d /tmp/jobcache ] && tar -czf /tmp/jobcache.tgz -C /tmp jobcache
 used=$(du -cb "$out" | tail -1 | cut -f1)

@@ -366,6 +366,13 @@ def _status(rc, done: int, end: int) -> str:
     return "finished" if rc == 0 and done >= end else "partial"
 
 
+def _at_its_end(before: dict, run_dir: pathlib.Path, steps: int) -> bool:
+    """Whether the last call's train.py was stopped by the budget (SIGTERM: it checkpoints and
+    exits) only after every seed had logged its last update."""
+    done, end = _reached(seed_progress(run_dir), steps)
+    return before.get("train_exit") == "stopped" and done >= end
+
+
 def run_job(exp: str, job: Job, args) -> dict | None:
     results = results_dir(exp, job, args.scale)
     run_dir = run_folder(exp, job, args.scale)
@@ -389,9 +396,10 @@ def run_job(exp: str, job: Job, args) -> dict | None:
             flush=True,
         )
         return None
+    trains = not (resumed and _at_its_end(before, run_dir, steps))
     if resumed:
         cmd = [sys.executable, "train.py", "--resume", str(run_dir.relative_to(ROOT))]
-        resumes = [*before.get("resumes", []), _resume_kind(run_dir)]
+        resumes = [*before.get("resumes", []), *([_resume_kind(run_dir)] if trains else [])]
         calls = before.get("calls", [])
     else:
         if run_dir.exists():
@@ -400,16 +408,21 @@ def run_job(exp: str, job: Job, args) -> dict | None:
     if args.stop_at_steps:  # a planned stop short of the job's steps: the job stays partial
         cmd = [*cmd, "--stop-at-steps", str(args.stop_at_steps)]
     run_dir.mkdir(parents=True, exist_ok=True)
-    print(f"[{exp}/{job.name}] {shown(cmd)}", flush=True)
-    with open(run_dir / "train.log", "a" if resumed else "w") as log:  # a resumed job's log goes on
-        rc = _train(cmd, log, budget, job_environment(args.parallel), grace)
+    if not trains:  # a restore would only cost a start-up: the job goes on to its tables
+        print(f"[{exp}/{job.name}] trained to its end by the last call: train.py not run", flush=True)
+        rc = 0
+    else:
+        print(f"[{exp}/{job.name}] {shown(cmd)}", flush=True)
+        with open(run_dir / "train.log", "a" if resumed else "w") as log:  # a resumed log goes on
+            rc = _train(cmd, log, budget, job_environment(args.parallel), grace)
     seeds = seed_progress(run_dir)
     done, end = _reached(seeds, steps)
-    wall = round(time.time() - started, 1)
-    call = {"date": datetime.date.today().isoformat(), "device": _device(), "wall_s": wall, "env_steps": done}
-    if args.stop_at_steps:
-        call["stop_at_steps"] = args.stop_at_steps
-    calls = [*calls, call]
+    if trains:
+        wall = round(time.time() - started, 1)
+        call = {"date": datetime.date.today().isoformat(), "device": _device(), "wall_s": wall, "env_steps": done}
+        if args.stop_at_steps:
+            call["stop_at_steps"] = args.stop_at_steps
+        calls = [*calls, call]
     meta = {
         "experiment": exp,
         "job": job.name,
@@ -418,7 +431,7 @@ def run_job(exp: str, job: Job, args) -> dict | None:
         "resumes": resumes,  # how each resume of this job continued
         "calls": calls,  # every invocation that trained this job: date, card, wall time, steps reached
         "device": " + ".join(dict.fromkeys(c["device"] for c in calls)),
-        "date": call["date"],
+        "date": calls[-1]["date"] if calls else datetime.date.today().isoformat(),  # the last training
         "scale": args.scale,
         "train_wall_s": round(sum(c["wall_s"] for c in calls), 1),
         "train_exit": rc,

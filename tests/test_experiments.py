@@ -689,6 +689,34 @@ def test_a_job_is_finished_at_the_whole_update_short_of_its_planned_steps(tmp_pa
     assert json.loads((run_dir / run.JOB_RECORD).read_text())["status"] == "finished"
 
 
+def test_a_job_stopped_after_its_last_update_goes_straight_to_its_tables(tmp_path, monkeypatch):
+    """A budget's stop that came once every seed had logged its last update (the call that took
+    the walker job to update 48, fifty-sixth attempt) leaves the job partial; the next call does
+    not start train.py (a restore is a start-up for nothing), finishes the job and runs its tables,
+    and adds neither a call nor a resume to the record. A stop short of the end still trains."""
+    exp, job, run_dir = _walker_run_folder(tmp_path, monkeypatch, 1000)  # update 2 at 1,000: its end
+    call = {"date": "2026-12-22", "device": "card", "wall_s": 400.0, "env_steps": 1000}
+    record = {"status": "partial", "train_exit": "stopped", "calls": [call], "resumes": ["checkpoint"]}
+    (run_dir / run.JOB_RECORD).write_text(json.dumps(record))
+    (run_dir / "train.log").write_text("update 2\n")
+    monkeypatch.setattr(run, "resumable", lambda *a: True)
+    monkeypatch.setattr(run, "_train", lambda *a, **k: pytest.fail("train.py started"))
+    tables = []
+    monkeypatch.setattr(run, "_evaluate", lambda job, seeds, results, args: tables.append(seeds) or {})
+    meta = run.run_job(exp, job, _run_args(1100))
+    assert (meta["status"], meta["train_exit"], meta["env_steps"]) == ("finished", 0, 1000)
+    assert meta["calls"] == [call] and meta["resumes"] == ["checkpoint"] and meta["train_wall_s"] == 400.0
+    assert len(tables) == 1 and (run.results_dir(exp, job, "full") / "train.log").read_text() == "update 2\n"
+    assert json.loads((run.results_dir(exp, job, "full") / "meta.json").read_text()) == meta
+
+    (run_dir / run.JOB_RECORD).write_text(json.dumps(record))
+    started = []
+    monkeypatch.setattr(run, "_train", lambda cmd, *a, **k: started.append(cmd) or "stopped")
+    monkeypatch.setattr(run, "_resume_kind", lambda run_dir: "checkpoint")
+    assert run.run_job(exp, job, _run_args(1500))["status"] == "partial"  # its end: update 3
+    assert "--resume" in started[0]
+
+
 def _walker_run_folder(tmp_path, monkeypatch, steps: int):
     """The ch6-walker job's run folder under a temporary root, its seeds logged to `steps` env steps."""
     monkeypatch.setattr(run, "ROOT", tmp_path)
