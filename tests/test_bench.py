@@ -1,5 +1,6 @@
-"""bench/scaling.py's arithmetic by hand (the script itself runs train.py on a GPU host), and
-bench/actor_saturation.py on an actor of known output."""
+"""bench/scaling.py's arithmetic by hand (the script itself runs train.py on a GPU host),
+bench/actor_saturation.py on an actor of known output, and bench/episode_ends.py's reading of how
+an episode ended."""
 
 import pathlib
 import sys
@@ -58,3 +59,18 @@ def test_actor_saturation_reads_the_output_before_its_tanh():
     with pytest.raises(ValueError, match="no tanh on its output"):
         unsquashed = make_policy(PolicyConfig(kind="mlp", squash=False), GraphSpec.from_env(env))
         actor_saturation.saturation(unsquashed, params, obs)
+
+
+def test_episode_ends_names_the_rule_that_ended_each_episode():
+    """bench/episode_ends.py reads the last state a policy acted on, one control step before the
+    end: within 0.1 of |angle| 1 the torso tipped, within 0.05 of a height bound it left it; an
+    episode that ran every step hit the cap, whatever its state."""
+    import episode_ends  # noqa: PLC0415  (imports eval.py and JAX)
+    import numpy as np  # noqa: PLC0415
+
+    length = np.array([1000, 120, 95, 130, 60, 80])
+    height = np.array([0.55, 0.70, 0.62, 0.546, 1.70, 0.90])
+    angle = np.array([0.95, 0.50, -0.93, 0.69, 0.0, 0.2])
+    why = episode_ends.causes(length, height, angle, 1000, (0.54, 1.74))
+    assert why.tolist() == ["cap", "other", "angle-", "low", "high", "other"]
+    assert episode_ends.causes(np.array([50]), np.array([0.6]), np.array([0.91]), 1000, (0.54, 1.74)) == "angle+"
