@@ -52,10 +52,11 @@ def aggregate(per_run: list[np.ndarray]) -> tuple[float, float]:
     return float(means.mean()), float(means.std(ddof=1) / np.sqrt(len(means)))
 
 
-def policy_for(run_dir, targets, episodes: int, episode_length: int | None):
+def policy_for(run_dir, targets, episodes: int, episode_length: int | None, physics: str | None = None):
     """(config, env over `targets` with `episodes` environments each, policy, params, policy_input)
     of a checkpoint; a clear error where its policy cannot act on a target, found from the run's
-    config before the checkpoint is read. Seeds of one experiment share the env and the policy."""
+    config before the checkpoint is read. Seeds of one experiment share the env and the policy.
+    `physics` (a name in envs.PHYSICS) replaces the solver settings the run trained with."""
     run_dir = pathlib.Path(run_dir)
     config = checkpoint.read_config(run_dir)
     if config.seeds > 1:
@@ -70,7 +71,7 @@ def policy_for(run_dir, targets, episodes: int, episode_length: int | None):
             f"it cannot act on a robot with {largest}"
         )
     env, policy = _batch(
-        tuple(targets), episodes, length, trained.scheme, trained.max_nodes, config.physics, config.policy
+        tuple(targets), episodes, length, trained.scheme, trained.max_nodes, physics or config.physics, config.policy
     )
     saved = (checkpoint.manager(run_dir).latest_step(), checkpoint.latest_portable(run_dir))
     state = _learner_state(run_dir.resolve(), saved, config)
@@ -116,13 +117,22 @@ def _learner_state(run_dir: pathlib.Path, saved: tuple, config):
     return runner.replica(checkpoint.learner_fields(state))
 
 
-def evaluate_run(run_dir, targets, episodes: int, stochastic: bool, episode_length: int | None, seed: int):
+def evaluate_run(
+    run_dir, targets, episodes: int, stochastic: bool, episode_length: int | None, seed: int, physics: str | None = None
+):
     """{morphology: (returns [episodes], lengths [episodes] in control steps)} for one checkpoint."""
-    return evaluate_runs([run_dir], targets, episodes, stochastic, episode_length, seed)[0]
+    return evaluate_runs([run_dir], targets, episodes, stochastic, episode_length, seed, physics=physics)[0]
 
 
 def evaluate_runs(
-    runs, targets, episodes: int, stochastic: bool, episode_length: int | None, seed: int, together: bool | None = None
+    runs,
+    targets,
+    episodes: int,
+    stochastic: bool,
+    episode_length: int | None,
+    seed: int,
+    together: bool | None = None,
+    physics: str | None = None,
 ):
     """`evaluate_run` of every run folder, in order. Each morphology is a batch and a compiled
     rollout of its own, so that the rollouts compile side by side (`_compiled`) and each stops when
@@ -133,13 +143,14 @@ def evaluate_runs(
     a CPU, where a step costs its arithmetic, that saves nothing and loses each seed's own early stop
     (Table 6.1 of three Amorpheus seeds: 122 s together, 95 s one after another; bench/RESULTS.md),
     so there each run steps alone, all through one compiled program. Either way every run sees the
-    same start states (the key of `seed` and the morphology), as if evaluated alone."""
+    same start states (the key of `seed` and the morphology), as if evaluated alone. `physics`
+    replaces the runs' own solver settings (`policy_for`)."""
     if together is None:
         together = jax.default_backend() != "cpu"
     key = jax.random.PRNGKey(seed)
     calls = []  # (env, policy, indices of the runs, arguments: stacked over the runs where together)
     for k, name in enumerate(morphologies.resolve(targets)):
-        parts = [policy_for(r, [name], episodes, episode_length)[1:] for r in runs]
+        parts = [policy_for(r, [name], episodes, episode_length, physics)[1:] for r in runs]
         key_k = jax.random.fold_in(key, k)
         if not together:
             calls += [(env, policy, [i], (key_k, params, pi)) for i, (env, policy, params, pi) in enumerate(parts)]
@@ -200,6 +211,12 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--stochastic", action="store_true", help="sample actions instead of the mean")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument(
+        "--physics",
+        default=None,
+        choices=list(envs.PHYSICS),
+        help="solver settings to evaluate under (default: the run's own), e.g. a policy trained fast, originally",
+    )
+    p.add_argument(
         "--seeds-together",
         action=argparse.BooleanOptionalAction,
         default=None,
@@ -233,7 +250,14 @@ def main(argv=None) -> int:
         p.error("--episodes must be >= 1")
     try:
         per_run = evaluate_runs(
-            args.runs, targets, args.episodes, args.stochastic, args.episode_length, args.seed, args.seeds_together
+            args.runs,
+            targets,
+            args.episodes,
+            args.stochastic,
+            args.episode_length,
+            args.seed,
+            args.seeds_together,
+            args.physics,
         )
     except (FileNotFoundError, KeyError, ValueError) as err:
         print(f"error: {err.args[0] if err.args else err}", file=sys.stderr)
@@ -259,7 +283,13 @@ def main(argv=None) -> int:
         print(f"{name:28s} {mean:12.1f} {se:9.1f} {length:8.1f}")
     out = pathlib.Path(args.out or pathlib.Path(args.runs[0]) / "eval")
     out.mkdir(parents=True, exist_ok=True)
-    meta = {"runs": args.runs, "episodes": args.episodes, "stochastic": args.stochastic, "results": rows}
+    meta = {
+        "runs": args.runs,
+        "episodes": args.episodes,
+        "stochastic": args.stochastic,
+        "physics": args.physics,  # None: each run's own
+        "results": rows,
+    }
     (out / "eval.json").write_text(json.dumps(meta, indent=2))
     with (out / "eval.csv").open("w", newline="") as f:
         writer = csv.writer(f)
@@ -278,7 +308,7 @@ def main(argv=None) -> int:
 
 def pictures(args, targets) -> None:
     """The first run's rollout of every target as a video, and/or its attention maps."""
-    config, env, policy, params, policy_input = policy_for(args.runs[0], targets, 1, args.episode_length)
+    config, env, policy, params, policy_input = policy_for(args.runs[0], targets, 1, args.episode_length, args.physics)
     steps = min(args.video_steps, args.episode_length or config.episode_length)
     rec = render.record(env, policy, params, policy_input, jax.random.PRNGKey(args.seed), steps, not args.stochastic)
     if args.attention:

@@ -193,3 +193,20 @@ def test_seeds_stepped_together_equal_each_seed_evaluated_alone(runs):
     for row in rows:
         for table, returns in zip(together, row["per_run_returns"], strict=True):
             np.testing.assert_array_equal(np.float32(returns), table[row["morphology"]][0])
+
+
+def test_physics_flag_evaluates_a_run_under_other_solver_settings(runs, capsys):
+    """--physics replaces the solver settings the run trained with (the original's here) for the
+    evaluation only, is recorded in eval.json, and names its choices when given an unknown one."""
+    original = evaluate.policy_for(runs / "seed0", ["cheetah_2_back"], 3, 20)[1]
+    fast = evaluate.policy_for(runs / "seed0", ["cheetah_2_back"], 3, 20, "fast")[1]
+    assert original.robots[0].model.opt.iterations > 4 and fast.robots[0].model.opt.iterations == 4
+    assert fast.robots[0].model.opt.ls_iterations == 8
+    out = runs / "fast"
+    argv = [str(runs / "seed0"), "--morphologies", "cheetah_2_back", "--out", str(out), "--physics", "fast"]
+    assert evaluate.main([*argv, *ARGS]) == 0
+    meta = json.loads((out / "eval.json").read_text())
+    assert meta["physics"] == "fast" and np.isfinite(meta["results"][0]["per_run_returns"]).all()
+    with pytest.raises(SystemExit):
+        evaluate.main([*argv[:-1], "faster", *ARGS])
+    assert "invalid choice: 'faster'" in capsys.readouterr().err
