@@ -36,7 +36,7 @@ from amorph import config as config_lib
 from amorph.algos.ppo import PPO  # noqa: E402
 from amorph.algos.td3 import TD3  # noqa: E402
 from amorph.logging import RunLogger, line  # noqa: E402
-from amorph.models import GraphSpec, make_policy  # noqa: E402
+from amorph.models import GraphSpec, lane_name, make_policy  # noqa: E402
 from amorph.parallel import DEVICE_AXIS, Lifted, free_bytes, settled  # noqa: E402
 
 LEARNERS = {"ppo": PPO, "td3": TD3}
@@ -53,20 +53,28 @@ def build(config: config_lib.Config, devices: int = 1):
         reset_pool=config.reset_pool,
     )
     policy = make_policy(config.policy, GraphSpec.from_env(env, config.policy.topology))
-    frozen = config.policy.frozen if config.policy.kind == "snowflake" else ()
+    snowflake = config.policy.kind == "snowflake"
+    frozen, sweep = (config.policy.frozen, config.policy.frozen_sets) if snowflake else ((), ())
     axis = DEVICE_AXIS if devices > 1 else None
     learner = LEARNERS[config.algo]
-    return learner(env, policy, config.learner, config.total_steps, frozen=frozen, axis_name=axis, num_devices=devices)
-
-
-def seed_config(config: config_lib.Config, i: int) -> config_lib.Config:
-    return dataclasses.replace(config, seed=config.seed + i, seeds=1)
+    return learner(
+        env,
+        policy,
+        config.learner,
+        config.total_steps,
+        frozen=frozen,
+        axis_name=axis,
+        num_devices=devices,
+        frozen_sweep=sweep,
+    )
 
 
 def lifted(config: config_lib.Config) -> Lifted:
-    """The learner of a run lifted over its seeds and devices (config.devices resolved)."""
-    seeds = [config.seed + i for i in range(config.seeds)]
-    return Lifted(build(config, config.devices), seeds, config.devices)
+    """The learner of a run lifted over its lanes (seeds, and the sets of a frozen-set sweep) and
+    devices (config.devices resolved)."""
+    seeds = [config.seed + i % config.seeds for i in range(config.lanes)]
+    variants = [i // config.seeds for i in range(config.lanes)]
+    return Lifted(build(config, config.devices), seeds, config.devices, variants)
 
 
 class _Kept:
@@ -106,7 +114,7 @@ def check_memory(runner: Lifted, config: config_lib.Config) -> None:
     learner = runner.learner
     if not isinstance(learner, TD3):
         return
-    need = config.seeds * learner.replay_bytes()
+    need = config.lanes * learner.replay_bytes()
     device = jax.local_devices()[0]
     # a CPU's devices (forced host devices) share the host's memory: all their buffers count
     sharing = runner.devices if device.platform == "cpu" else 1
@@ -114,7 +122,7 @@ def check_memory(runner: Lifted, config: config_lib.Config) -> None:
     if free is not None and sharing * need > free:
         where = f"{sharing} cpu devices share" if sharing > 1 else f"{device.platform} device 0 has"
         raise ValueError(
-            f"td3.replay_size: {config.seeds} seed(s) x {len(learner.env.morphologies)} morphologies x "
+            f"td3.replay_size: {config.lanes} lane(s) x {len(learner.env.morphologies)} morphologies x "
             f"{config.td3.replay_size:,} transitions need {need / 2**30:.1f} GiB of replay buffer on each "
             f"device, and {where} {free / 2**30:.1f} GiB free; lower td3.replay_size or --seeds"
         )
@@ -202,11 +210,11 @@ def run(
     else:
         state = runner.init()
         checkpoint.write_config(run_dir, config)
-        if config.seeds > 1:
+        if config.lanes > 1:
             for i, d in enumerate(dirs):
-                checkpoint.write_config(d, seed_config(config, i))
+                checkpoint.write_config(d, config.lane(i))
     initialised = time.perf_counter()
-    multi = config.seeds > 1
+    multi = config.lanes > 1
     start = _updates(state) if resume else None
     loggers = [
         RunLogger(d, learner.env.names, resume, learner.LOSSES, learner.SHOWN, echo=not multi, from_update=start)
@@ -215,16 +223,21 @@ def run(
     held.compiled = _wait(warming)
     update = _Update(held.compiled, runner.update())
     compiled = time.perf_counter()
+    sets = config.policy.frozen_sweep
+    sweep = f" x {len(sets)} frozen sets ({', '.join(sets)})" if sets else ""
     print(
         f"{learner.env.batch_size} environments over {learner.env.names} on each of {config.devices} device(s), "
-        f"{config.seeds} seed(s); {config.algo} with a {config.policy.kind} policy; {learner.num_updates} updates of "
-        f"{learner.steps_per_update} steps; run folder {run_dir}\n"
+        f"{config.seeds} seed(s){sweep}; {config.algo} with a {config.policy.kind} policy; "
+        f"{learner.num_updates} updates of {learner.steps_per_update} steps; run folder {run_dir}\n"
         f"start-up {compiled - began:.0f} s: environments and model {built - began:.0f} s, "
         f"{'restored' if resume else 'initial'} state {initialised - built:.0f} s, "
         f"update compiled {compiled - initialised:.0f} s after that (it compiles while the state is built)",
         flush=True,
     )
-    state = _train(runner, update, state, loggers, managers, dirs, config.checkpoint_every, max_updates, stop_at_steps)
+    names = [lane_name(config.lane(i).policy.frozen) if sets else "" for i in range(config.lanes)]
+    state = _train(
+        runner, update, state, loggers, managers, dirs, config.checkpoint_every, max_updates, stop_at_steps, names
+    )
     curves = [str(logger.plot()) for logger in loggers]
     newest = pathlib.Path(dirs[0]) / "checkpoints" / str(managers[0].latest_step())  # as the run folder was given
     print(f"learning curve: {', '.join(curves)}; checkpoint: {newest}")
@@ -240,10 +253,12 @@ def _save(runner, managers, dirs, state) -> None:
         checkpoint.save_portable(d, n, part)
 
 
-def _train(runner, update, state, loggers, managers, dirs, every: int, max_updates: int | None, stop_at: int | None):
+def _train(runner, update, state, loggers, managers, dirs, every, max_updates, stop_at, names):
     """The update loop: log every update; checkpoint every `every` updates, at the end, and when
-    asked to stop (SIGTERM, Ctrl-C, `max_updates` done here, `stop_at` env steps reached)."""
-    learner, seeds = runner.learner, len(runner.seeds)
+    asked to stop (SIGTERM, Ctrl-C, `max_updates` done here, `stop_at` env steps reached). With
+    several lanes it shows the mean over each group of lanes of one name (a sweep's frozen set)."""
+    learner = runner.learner
+    groups = {name: [i for i, n in enumerate(names) if n == name] for name in dict.fromkeys(names)}
     done_here = 0
     stop = _StopRequest()
     try:
@@ -267,12 +282,13 @@ def _train(runner, update, state, loggers, managers, dirs, every: int, max_updat
                 logger.log(n, steps, runner.seed_slice(metrics, i, device_axis=False))
                 for i, logger in enumerate(loggers)
             ]
-            if seeds > 1:
+            for name, lanes in groups.items() if len(rows) > 1 else ():
                 with warnings.catch_warnings():  # a column no seed has yet (no finished episode) stays nan
                     warnings.simplefilter("ignore", RuntimeWarning)
-                    mean = {k: float(np.nanmean([r[k] for r in rows])) for k in rows[0]}
+                    mean = {k: float(np.nanmean([rows[i][k] for i in lanes])) for k in rows[0]}
                 mean.update(update=n, env_steps=steps)
-                print(line(mean, learner.SHOWN, f"  (mean of {seeds} seeds)"), flush=True)
+                shown = f"  (mean of {len(lanes)} seeds{', ' if name else ''}{name})"
+                print(line(mean, learner.SHOWN, shown), flush=True)
             if n % every == 0 or n == learner.num_updates:
                 _save(runner, managers, dirs, state)
         if _updates(state) != managers[0].latest_step():  # stopped between checkpoints

@@ -32,6 +32,7 @@ import orbax.checkpoint as ocp
 from flax import serialization
 
 from amorph.config import Config
+from amorph.models import lane_name
 
 
 def write_config(run_dir: pathlib.Path, config: Config) -> None:
@@ -53,12 +54,16 @@ def read_config(run_dir: pathlib.Path) -> Config:
 
 
 def seed_dirs(config: Config, run_dir: pathlib.Path) -> list[pathlib.Path]:
-    """Where each seed of a run keeps its checkpoints and logs: the run folder itself for one
-    seed, else RUN_DIR/seed_<n>/."""
+    """Where each lane of a run (`config.lane(i)`) keeps its checkpoints and logs: the run folder
+    itself for one seed, else RUN_DIR/seed_<n>/, and in a frozen-set sweep
+    RUN_DIR/frozen-<groups>/seed_<n>/."""
     run_dir = pathlib.Path(run_dir)
-    if config.seeds == 1:
+    if config.lanes == 1:
         return [run_dir]
-    return [run_dir / f"seed_{config.seed + i}" for i in range(config.seeds)]
+    lanes = [config.lane(i) for i in range(config.lanes)]
+    if not config.policy.frozen_sweep:
+        return [run_dir / f"seed_{lane.seed}" for lane in lanes]
+    return [run_dir / lane_name(lane.policy.frozen) / f"seed_{lane.seed}" for lane in lanes]
 
 
 def resume_source(dirs: list[pathlib.Path]) -> str | None:

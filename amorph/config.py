@@ -57,6 +57,19 @@ class Config:
             object.__setattr__(self, "policy", dataclasses.replace(self.policy, squash=True))
 
     @property
+    def lanes(self) -> int:
+        """Learners trained side by side, vmapped in one jit: the seeds, times the frozen sets of a
+        policy.frozen_sweep."""
+        return self.seeds * max(1, len(self.policy.frozen_sweep))
+
+    def lane(self, i: int) -> Config:
+        """Lane i (sweep set i // seeds, seed seed + i % seeds) as a run of one seed: its config.json."""
+        policy = self.policy
+        if policy.frozen_sweep:
+            policy = dataclasses.replace(policy, frozen=policy.frozen_sets[i // self.seeds], frozen_sweep=())
+        return dataclasses.replace(self, seed=self.seed + i % self.seeds, seeds=1, policy=policy)
+
+    @property
     def num_envs(self) -> int:
         """Environments per morphology (per device) of the chosen learner."""
         return self.ppo.num_envs if self.algo == "ppo" else self.td3.num_envs

@@ -115,9 +115,9 @@ class RunLogger:
 
 
 def seed_progress(run_dir: pathlib.Path) -> list[pathlib.Path]:
-    """Each seed's progress.csv as train.py writes it: RUN/seed_<n>/ for several seeds, RUN itself
-    for one."""
-    several = sorted(run_dir.glob("seed_*/progress.csv"))
+    """Each lane's progress.csv as train.py writes it: RUN/seed_<n>/ for several seeds,
+    RUN/frozen-<groups>/seed_<n>/ in a frozen-set sweep, RUN itself for one seed."""
+    several = sorted(run_dir.glob("seed_*/progress.csv")) or sorted(run_dir.glob("frozen-*/seed_*/progress.csv"))
     return several or [c for c in [run_dir / "progress.csv"] if c.exists()]
 
 

@@ -70,12 +70,18 @@ def settled(tree):
 
 
 class Lifted:
-    """`init()` and `update(state)` of `learner` over `seeds` (PRNG seeds) and `devices`."""
+    """`init()` and `update(state)` of `learner` over `seeds` (PRNG seeds) and `devices`.
 
-    def __init__(self, learner, seeds: list[int], devices: int):
+    The seeds axis holds a run's lanes: one per seed, or, for a frozen-set sweep, one per seed and
+    set, `variants` giving each lane's index into the learner's `frozen_sweep` (None: all 0)."""
+
+    def __init__(self, learner, seeds: list[int], devices: int, variants: list[int] | None = None):
         if devices > 1 and learner.axis_name != DEVICE_AXIS:
             raise ValueError("a data-parallel learner must be built with axis_name=DEVICE_AXIS")
         self.learner, self.seeds, self.devices = learner, list(seeds), devices
+        self.variants = [0] * len(self.seeds) if variants is None else list(variants)
+        if len(self.variants) != len(self.seeds):
+            raise ValueError(f"{len(self.variants)} variants for {len(self.seeds)} lanes")
 
     @property
     def mesh(self):
@@ -95,8 +101,9 @@ class Lifted:
     def _init_device(self, device):
         keys = jnp.stack([jax.random.PRNGKey(s) for s in self.seeds])
         if len(self.seeds) > 1:
-            return jax.vmap(lambda k: self.learner.init(k, device))(keys)
-        return self.learner.init(keys[0], device)
+            variants = jnp.asarray(self.variants, jnp.int32)
+            return jax.vmap(lambda k, v: self.learner.init(k, device, v))(keys, variants)
+        return self.learner.init(keys[0], device, self.variants[0])
 
     def init(self):
         """The initial state, every leaf its own buffer: `update` donates its input, and a buffer

@@ -23,7 +23,16 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "experiments"))
 
-from run import CENTIPEDES, CPU_EXPERIMENTS, EXPERIMENTS, FROZEN, PORTABLE, PORTABLE_LEAN, PORTABLE_TD3  # noqa: E402
+from run import (  # noqa: E402
+    CENTIPEDES,
+    CPU_EXPERIMENTS,
+    EXPERIMENTS,
+    FROZEN,
+    PORTABLE,
+    PORTABLE_LEAN,
+    PORTABLE_TD3,
+    frozen_lane,
+)
 
 from plot import group_curve, read_csv  # noqa: E402
 
@@ -54,7 +63,22 @@ class Job:
     def __init__(self, folder: pathlib.Path):
         self.folder = folder
         self.meta = json.loads((folder / "meta.json").read_text())
-        self.csvs = sorted(folder.glob("seed_*.csv"))
+        self.csvs = sorted(folder.glob("seed_*.csv")) or sorted(folder.glob("frozen-*/seed_*.csv"))
+
+    def lanes(self) -> dict[str, Job]:
+        """A frozen-set sweep's sets, each as a job of its seeds (by folder: frozen-<groups>); {} else."""
+        out = {}
+        for name in sorted({c.parent.name for c in self.csvs if c.parent != self.folder}):
+            lane = copy.copy(self)
+            lane.csvs = [c for c in self.csvs if c.parent.name == name]
+            out[name] = lane
+        return out
+
+    @property
+    def seeds(self) -> str:
+        """How many seeds: '3', or '3 x 5 frozen sets' for a sweep."""
+        lanes = self.lanes()
+        return f"{len(self.csvs) // len(lanes)} x {len(lanes)} frozen sets" if lanes else str(len(self.csvs))
 
     @property
     def partial(self) -> bool:
@@ -295,7 +319,7 @@ def _status_table(jobs: dict[str, dict[str, Job]]) -> list[str]:
             m = job.meta
             calls = m.get("calls", [])
             rows.append(
-                f"| {exp}/{d.name} | {m['status']} | {m['env_steps']:,} of {m['planned_steps']:,} | {len(job.csvs)} | "
+                f"| {exp}/{d.name} | {m['status']} | {m['env_steps']:,} of {m['planned_steps']:,} | {job.seeds} | "
                 f"{m['train_wall_s']:.0f} s | {len(calls) or '—'} | {_continued(m.get('resumes', []))} | "
                 f"{m['device']} | {m['date']} |"
             )
@@ -378,14 +402,17 @@ def chapter5(jobs: dict[str, Job], figures: pathlib.Path, rel: str) -> list[str]
 
 
 def frozen(jobs: dict[str, Job], figures: pathlib.Path, rel: str) -> list[str]:
+    """Figure 5.6 from the sweep job's lanes, named by the group each trains (train-updater, ...)."""
     lines = ["### Frozen-set ablation on centipede_6 (figure 5.6)", ""]
-    if not jobs:
+    lanes = next(iter(jobs.values())).lanes() if jobs else {}
+    sets = {name: lanes[frozen_lane(groups)] for name, groups in FROZEN.items() if frozen_lane(groups) in lanes}
+    if not sets:
         return lines + ["Not run yet.", ""]
     lines += ["| trained group (the rest frozen) | final return |", "|---|---|"]
-    for name, job in jobs.items():
-        lines.append(f"| {name.removeprefix('centipede_6-')} | {_fmt(*job.final('mean_return')[:2], job.partial)} |")
+    for name, job in sets.items():
+        lines.append(f"| {name} | {_fmt(*job.final('mean_return')[:2], job.partial)} |")
     _plot_curves(
-        {n.removeprefix("centipede_6-"): j for n, j in jobs.items()},
+        sets,
         "mean_return",
         "centipede_6, frozen sets (fig. 5.6)",
         figures / "fig5_6.png",
@@ -610,7 +637,7 @@ def cpu_jobs(results: pathlib.Path, experiment: str = CPU_BATCH, names=CPU_BATCH
 
 
 CPU_FROZEN = "cpu-frozen-c6"  # results/CPU_FROZEN/JOB: figure 5.6's jobs with train.py on the development CPU
-CPU_FROZEN_JOBS = tuple(FROZEN)  # train-all, train-encoder, ...: run.py's ch5-frozen jobs, one seed each
+CPU_FROZEN_JOBS = tuple(FROZEN)  # train-all, train-encoder, ...: run.py FROZEN_JOBS, one seed each
 
 
 def frozen_groups(command: str) -> str:
@@ -658,8 +685,9 @@ def cpu_frozen(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[s
     lines = [
         "### Frozen-set ablation on centipede_6 (2-core CPU)",
         "",
-        "Figure 5.6's jobs as `experiments/run.py --list ch5-frozen` prints them, seed 0 with train.py",
-        "(commands below): Snowflake, 32 environments x 8 steps per update in minibatches of 32, 10 epochs,",
+        "Figure 5.6's five frozen sets, each as a job of its own (the GPU job `ch5-frozen` trains them side",
+        "by side in one jit), seed 0 with train.py (commands below): Snowflake, 32 environments x 8 steps",
+        "per update in minibatches of 32, 10 epochs,",
         "the learning rate decaying linearly to 0 at the planned steps. Thesis: training only the updater",
         "is best, and every single group beats training the whole GNN. Seeds 1 and 2 of a job, where",
         "`experiments/run.py cpu-frozen-c6-seeds` has trained them as far as its seed 0, are shown with it.",

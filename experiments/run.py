@@ -120,6 +120,25 @@ FROZEN = {  # figure 5.6: train one group, freeze the rest (the snowflake preset
     "train-decoder": "encoder,embedding,messages,updater",
 }
 _FROZEN_BASE = _centipede("snowflake", 6, envs=_FROZEN_ENVS)  # figure 5.6's jobs: this one with groups frozen
+# each frozen set as a job of its own (the CPU runs of figure 5.6)
+FROZEN_JOBS = tuple(
+    dataclasses.replace(_FROZEN_BASE, name=f"centipede_6-{name}", args=_FROZEN_BASE.args + ("--policy.frozen", groups))
+    for name, groups in FROZEN.items()
+)
+
+
+def _sweep_entry(groups: str) -> str:
+    """A --policy.frozen set as an entry of --policy.frozen_sweep: its groups joined by "+"."""
+    return groups.replace(",", "+") or "none"
+
+
+def frozen_lane(groups: str) -> str:
+    """The folder of the sweep's lanes that freeze `groups` (a --policy.frozen value)."""
+    from amorph.models import lane_name  # noqa: PLC0415  (imports JAX: only when needed)
+
+    return lane_name(tuple(sorted(g for g in groups.split(",") if g)))
+
+
 # Table 6.1, and beside the training curve (exploration noise, episodes cut short where a call's
 # fresh start states begin) the deterministic return on the four robots it trained on
 _WALKER_EVALS = (
@@ -165,12 +184,14 @@ EXPERIMENTS: dict[str, tuple[Job, ...]] = {
     # (ch5-batch, the thesis's 390,000 Adam steps); the chapter 5 jobs ran so until 2026-12-17
     "ch5-minibatch": (_centipede("snowflake", 20, minibatches=16, suffix="-mb2048", **_GPU_BATCH),),
     "ch5-batch": (_centipede("snowflake", 20, minibatches=128, suffix="-b32768", **_GPU_BATCH),),
-    # figure 5.6
-    "ch5-frozen": tuple(
+    # figure 5.6: its five frozen sets side by side in one jit (3 seeds x 5 sets), each set's seeds
+    # in a folder of their own; at 32 environments per seed a card steps 15 lanes about as fast as 3
+    "ch5-frozen": (
         dataclasses.replace(
-            _FROZEN_BASE, name=f"centipede_6-{name}", args=_FROZEN_BASE.args + ("--policy.frozen", groups)
-        )
-        for name, groups in FROZEN.items()
+            _FROZEN_BASE,
+            name="centipede_6-frozen-sets",
+            args=_FROZEN_BASE.args + ("--policy.frozen_sweep", ",".join(map(_sweep_entry, FROZEN.values()))),
+        ),
     ),
     # figure 6.4 and table 6.1
     "ch6-walker": (_walker("transformer", evals=_WALKER_EVALS), _walker("smp", evals=_WALKER_EVALS)),
@@ -212,7 +233,7 @@ CPU_EXPERIMENTS["cpu-frozen-c6-seeds"] = tuple(
         first_seed=1,
         checkpoint_every=100,
     )
-    for job in EXPERIMENTS["ch5-frozen"]
+    for job in FROZEN_JOBS
 )
 # seeds 1 and 2 of the three policies at 512 steps per update on centipede_6 (results/cpu-batch-c6: seed 0
 # of each with train.py, stopped at update 698), vmapped in one run each
@@ -268,8 +289,9 @@ START_UP_S = 120.0
 
 
 def _seed_name(csv: pathlib.Path, run_dir: pathlib.Path, job: Job) -> str:
-    """seed_<n> of a seed's progress.csv (a one-seed run keeps it in the run folder: its first seed)."""
-    return f"seed_{job.first_seed}" if csv.parent == run_dir else csv.parent.name
+    """seed_<n> of a seed's progress.csv (a one-seed run keeps it in the run folder: its first seed),
+    frozen-<groups>/seed_<n> in a frozen-set sweep."""
+    return f"seed_{job.first_seed}" if csv.parent == run_dir else csv.parent.relative_to(run_dir).as_posix()
 
 
 def stop_grace(run_dir: pathlib.Path) -> float:
@@ -446,6 +468,7 @@ def run_job(exp: str, job: Job, args) -> dict | None:
     record.write_text(json.dumps(meta, indent=2) + "\n")
     results.mkdir(parents=True, exist_ok=True)
     for csv in seeds:
+        (results / f"{_seed_name(csv, run_dir, job)}.csv").parent.mkdir(parents=True, exist_ok=True)
         shutil.copy(csv, results / f"{_seed_name(csv, run_dir, job)}.csv")
     shutil.copy(run_dir / "train.log", results / "train.log")
     shutil.copy(record, results / "meta.json")

@@ -84,12 +84,27 @@ def test_chapter5_jobs_take_the_thesis_batch_of_each_policy_and_size(capsys):
     assert ppo(jobs["snowflake-c6"]) == ppo(jobs["snowflake-c8"]) == (512, 64)
     assert ppo(jobs["snowflake-c12"]) == ppo(jobs["snowflake-c20"]) == (2048, 256)
     assert {ppo(jobs[f"{kind}-c{n}"]) for kind in ("mlp", "nervenet") for n in run.CENTIPEDES} == {(2048, 256)}
-    assert {ppo(job) for job in run.EXPERIMENTS["ch5-frozen"]} == {(256, 32)}  # figure 5.6
+    assert {ppo(job) for job in (*run.EXPERIMENTS["ch5-frozen"], *run.FROZEN_JOBS)} == {(256, 32)}  # figure 5.6
     # the listed command is one a shell gives back as it was run (train-all freezes nothing: '')
-    run.main(["--list", "ch5-frozen"])
+    run.main(["--list", "cpu-frozen-c6-seeds"])
     listed = [line.split(": ", 1)[1] for line in capsys.readouterr().out.splitlines()]
     train_all = shlex.split(listed[0])
     assert train_all[train_all.index("--policy.frozen") + 1] == ""
+    # the GPU job trains figure 5.6's five sets side by side, as the five jobs would one by one
+    (sweep,) = run.EXPERIMENTS["ch5-frozen"]
+    swept = config_lib.from_args(config_lib.parser("x").parse_args(run.command(sweep, "d", 1000, "full")[2:]))
+    alone = [
+        config_lib.from_args(config_lib.parser("x").parse_args(run.command(j, "d", 1000, "full")[2:]))
+        for j in run.FROZEN_JOBS
+    ]
+    sorted_sets = [dataclasses.replace(c.policy, frozen=tuple(sorted(c.policy.frozen))) for c in alone]
+    assert [swept.lane(3 * i) for i in range(5)] == [
+        dataclasses.replace(c, seeds=1, policy=p) for c, p in zip(alone, sorted_sets, strict=True)
+    ]
+    assert [run.frozen_lane(g) for g in run.FROZEN.values()][:2] == [
+        "frozen-none",
+        "frozen-decoder+embedding+messages+updater",
+    ]
 
 
 def test_unknown_experiment_is_named(capsys):
@@ -211,12 +226,27 @@ def test_report_adds_the_later_seeds_of_the_cpu_batch_runs(tmp_path):
     assert "*partial*, not yet in the table: seeds 1 and 2 of snowflake-c6-b512 at 1,024 of 1,000 env steps." in text
 
 
+def test_report_reads_figure_5_6_from_the_sweep_jobs_lanes(tmp_path):
+    """The ch5-frozen job's results hold a folder per frozen set (run.py copies each lane's
+    progress.csv to frozen-<groups>/seed_<n>.csv); the figure's table names each by the group it trains."""
+    results = tmp_path / "results"
+    job = results / "ch5-frozen" / "centipede_6-frozen-sets"
+    rows = lambda r: [(s, r, 0.01) for s in range(100, 1100, 100)]  # noqa: E731
+    _job(job / run.frozen_lane(run.FROZEN["train-updater"]), "partial", [rows(30.0), rows(50.0)])
+    _job(job / run.frozen_lane(run.FROZEN["train-all"]), "partial", [rows(-5.0), rows(-15.0)])
+    (job / "meta.json").write_text((job / "frozen-none" / "meta.json").read_text())
+    text = report.report(results, tmp_path / "docs" / "results.md")
+    assert "| ch5-frozen/centipede_6-frozen-sets | partial | 1,000 of 1,000 | 2 x 2 frozen sets |" in text
+    # in FROZEN's order; each the mean (s.e.) over its two seeds: -5, -15 and 30, 50
+    assert "| train-all | -10 (5) *partial* |\n| train-updater | 40 (10) *partial* |" in text
+    assert (tmp_path / "docs" / "media" / "results" / "fig5_6.png").stat().st_size > 0
+
+
 def test_report_compares_the_cpu_frozen_set_runs(tmp_path):
     results = tmp_path / "results"
     cpu = results / report.CPU_FROZEN
     listed = {
-        j.name.removeprefix("centipede_6-"): run.shown(run.command(j, "d", 1000, "full"))
-        for j in run.EXPERIMENTS["ch5-frozen"]
+        j.name.removeprefix("centipede_6-"): run.shown(run.command(j, "d", 1000, "full")) for j in run.FROZEN_JOBS
     }
     _job(
         cpu / "train-updater",

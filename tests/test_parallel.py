@@ -54,6 +54,44 @@ def test_seeds_are_vmapped_and_independent():
         np.testing.assert_allclose(a, b, rtol=2e-4, atol=2e-5)
 
 
+def _bandit_snowflake(frozen=(), sweep=()):
+    env = ProbeEnv("bandit", envs.load("cheetah_2_back"), num_envs=16)
+    config = PolicyConfig(kind="snowflake", hidden=16, steps=1)
+    policy = make_policy(config, GraphSpec.from_env(env))
+    ppo = PPOConfig(num_envs=16, rollout=8, epochs=2, minibatches=2, lr=3e-3)
+    return PPO(env, policy, ppo, 60 * 128, frozen=frozen, frozen_sweep=sweep)
+
+
+def test_a_frozen_set_sweep_trains_each_lane_as_that_set_alone():
+    """Lanes of one jit that differ only in their frozen set (figure 5.6's jobs side by side) take
+    the steps of runs with that set alone: the frozen groups keep their initial values bit for bit,
+    and the rest move as the set's own run moves them."""
+    sweep = ((), ("embedding", "encoder", "messages", "updater"))
+    runner = Lifted(_bandit_snowflake(sweep=sweep), seeds=[1, 1], devices=1, variants=[0, 1])
+    state, update = runner.init(), runner.update()
+    first = runner.seed_slice(state, 1).params  # a copy: the update donates the state
+    first = jax.tree.map(np.asarray, first)
+    for _ in range(2):
+        state, _ = update(state)
+    for v, frozen in enumerate(sweep):
+        alone = Lifted(_bandit_snowflake(frozen=frozen), seeds=[1], devices=1)
+        single, step = alone.init(), alone.update()
+        for _ in range(2):
+            single, _ = step(single)
+        lane = runner.seed_slice(state, v)
+        for a, b in zip(jax.tree.leaves(lane.params), jax.tree.leaves(single.params), strict=True):
+            np.testing.assert_allclose(a, b, rtol=2e-4, atol=2e-5)
+    net, before = runner.seed_slice(state, 1).params["policy"]["params"]["body"]["net"], first["policy"]["params"]
+    for group in sweep[1]:
+        for a, b in zip(jax.tree.leaves(net[group]), jax.tree.leaves(before["body"]["net"][group]), strict=True):
+            np.testing.assert_array_equal(a, b)
+    moved = runner.seed_slice(state, 0).params["policy"]["params"]["body"]["net"]["encoder"]
+    assert any(
+        bool((np.asarray(a) != b).any())
+        for a, b in zip(jax.tree.leaves(moved), jax.tree.leaves(before["body"]["net"]["encoder"]), strict=True)
+    )
+
+
 def _bandit_td3(warmup: int, refill: int = 0):
     env = ProbeEnv("bandit", envs.load("cheetah_2_back"), num_envs=8)
     policy = make_policy(PolicyConfig(kind="transformer", topology="none", d_model=16), GraphSpec.from_env(env, "none"))

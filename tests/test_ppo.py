@@ -230,6 +230,36 @@ def test_stop_at_steps_counts_the_whole_run_across_resumes(tmp_path, capsys):
         train.main(["--resume", str(run_dir), "--stop-at-steps", "0"])
 
 
+def test_a_frozen_set_sweep_runs_its_sets_side_by_side_as_runs_of_their_own(tmp_path, capsys):
+    """--policy.frozen_sweep: one process trains every set (each lane as the set alone would:
+    tests/test_parallel.py), each lane a run folder of its own (config, checkpoints, log) that
+    resumes with the rest; the progress line is each set's mean."""
+    argv = ["--policy.kind", "snowflake", "--policy.frozen_sweep", "none,messages+encoder", "--seeds", "2"]
+    parsed = from_args(parser("t").parse_args(argv))
+    assert parsed.policy.frozen_sets == ((), ("encoder", "messages")) and parsed.lanes == 4
+    policy = PolicyConfig(kind="snowflake", hidden=8, steps=1, frozen_sweep=("none", "messages+encoder"))
+    config = dataclasses.replace(TINY, policy=policy)
+    run_dir = tmp_path / "sweep"
+    train.run(config, run_dir, resume=False, max_updates=1)
+    lanes = ["frozen-none", "frozen-encoder+messages"]
+    assert [d.relative_to(run_dir).as_posix() for d in checkpoint.seed_dirs(config, run_dir)] == [
+        f"{lane}/seed_0" for lane in lanes
+    ]
+    for lane, frozen in zip(lanes, ((), ("encoder", "messages")), strict=True):
+        saved = checkpoint.read_config(run_dir / lane / "seed_0")
+        assert (saved.policy.frozen, saved.policy.frozen_sweep, saved.seeds) == (frozen, (), 1)
+        assert checkpoint.manager(run_dir / lane / "seed_0").latest_step() == 1
+    out = capsys.readouterr().out
+    assert "(mean of 1 seeds, frozen-none)" in out and "(mean of 1 seeds, frozen-encoder+messages)" in out
+    resumed = train.run(checkpoint.read_config(run_dir), run_dir, resume=True)
+    assert [int(u) for u in resumed.update] == [2, 2]
+    assert (run_dir / lanes[1] / "seed_0" / "progress.csv").read_text().count("\n") == 3  # header + 2 updates
+    with pytest.raises(ValueError, match="only the snowflake policy freezes groups"):
+        PolicyConfig(kind="mlp", frozen_sweep=("none",))
+    with pytest.raises(ValueError, match=r"entry 'encoder\+decodr' has unknown groups \['decodr'\]"):
+        PolicyConfig(frozen_sweep=("encoder+decodr",))
+
+
 def test_fresh_restored_and_updated_states_share_one_compiled_update(tmp_path):
     """A resumed run compiles its update once, as a fresh run does: a restored checkpoint holds
     leaves committed to the device and leaves that are not, and jit compiled every such mix anew

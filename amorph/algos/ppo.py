@@ -189,6 +189,7 @@ class PPO:
         frozen: tuple[str, ...] = (),
         axis_name: str | None = None,
         num_devices: int = 1,
+        frozen_sweep: tuple[tuple[str, ...], ...] = (),
     ):
         self.env, self.policy, self.config = env, policy, config
         self.value_module = ValueMLP() if config.value == "mlp" else make_graph_value(policy.config, policy.spec)
@@ -197,14 +198,14 @@ class PPO:
             raise ValueError(f"ppo.minibatches={config.minibatches} must divide the rollout size {self.local_steps}")
         self.steps_per_update = self.local_steps * num_devices
         self.num_updates = max(1, total_steps // self.steps_per_update)
-        self.frozen = frozen
+        self.frozen, self.frozen_sweep = frozen, frozen_sweep  # a sweep: `init`'s variant picks the set
         self.axis_name = axis_name
 
-    def _optimizer(self, params):
+    def _optimizer(self, params, variant: int | jax.Array = 0):
         c = self.config
         schedule = optax.linear_schedule(c.lr, 0.0, self.num_updates * c.epochs * c.minibatches)
         base = optax.chain(optax.clip_by_global_norm(c.max_grad_norm), optax.adam(schedule))
-        return frozen_optimizer(base, params, self.frozen)
+        return frozen_optimizer(base, params, self.frozen, self.frozen_sweep, variant)
 
     def value_fn(self, params, obs):
         """[B] state values of (normalised) observations."""
@@ -220,9 +221,9 @@ class PPO:
         function is one for all learners, so one rollout serves every seed's checkpoint."""
         return jax.tree_util.Partial(normalized, state.normalizer, self.config.obs_clip)
 
-    def init(self, key: jax.Array, device: int | jax.Array = 0) -> TrainState:
+    def init(self, key: jax.Array, device: int | jax.Array = 0, variant: int | jax.Array = 0) -> TrainState:
         """Parameters from `key` (the same on every device); environments and sampling from `key`
-        folded with the device index."""
+        folded with the device index; `variant`: the lane's frozen set in a sweep."""
         k_pi, k_v = jax.random.split(key)
         k_env, k_run = jax.random.split(jax.random.fold_in(key, device))
         env_state = jax.jit(self.env.reset)(k_env)  # jitted even when init runs eagerly (see Lifted.init)
@@ -232,7 +233,7 @@ class PPO:
             "value": self.value_module.init(k_v, obs.nodes, obs.mask, self.policy.graph(obs.morph_id)),
         }
         normalizer = Normalizer.create(self.env.feature_size)
-        opt_state = self._optimizer(params).init(params)
+        opt_state = self._optimizer(params, variant).init(params)
         zero = jnp.zeros((), jnp.int32)
         return TrainState(params, opt_state, normalizer, env_state, k_run, zero, zero)
 

@@ -151,13 +151,14 @@ class TD3:
         frozen: tuple[str, ...] = (),
         axis_name: str | None = None,
         num_devices: int = 1,
+        frozen_sweep: tuple[tuple[str, ...], ...] = (),
     ):
         if not policy.config.squashed:
             raise ValueError("TD3 needs a bounded actor: set policy.squash true")
         self.env, self.policy, self.config = env, policy, config
         self.q_module, _ = make_q(policy.config, policy.spec)
         self.per_node = policy.config.kind != "smp"
-        self.frozen, self.axis_name = frozen, axis_name
+        self.frozen, self.frozen_sweep, self.axis_name = frozen, frozen_sweep, axis_name  # sweep: see PPO
         self.num_morphs = len(env.morphologies)
         self.local_steps = env.batch_size * config.steps_per_update
         self.steps_per_update = self.local_steps * num_devices
@@ -192,12 +193,13 @@ class TD3:
             return q_nodes, obs.mask
         return q[..., None], jnp.ones(q.shape[1:] + (1,), bool)
 
-    def _optimizers(self, params):
+    def _optimizers(self, params, variant: int | jax.Array = 0):
         c = self.config
         base = optax.chain(optax.clip_by_global_norm(c.max_grad_norm), optax.adam(c.lr))
-        return {"policy": frozen_optimizer(base, params["policy"], self.frozen), "q": base}
+        policy = frozen_optimizer(base, params["policy"], self.frozen, self.frozen_sweep, variant)
+        return {"policy": policy, "q": base}
 
-    def init(self, key: jax.Array, device: int | jax.Array = 0) -> TD3State:
+    def init(self, key: jax.Array, device: int | jax.Array = 0, variant: int | jax.Array = 0) -> TD3State:
         k_pi, k_q = jax.random.split(key)
         k_env, k_run = jax.random.split(jax.random.fold_in(key, device))
         env_state = jax.jit(self.env.reset)(k_env)  # jitted even when init runs eagerly (see Lifted.init)
@@ -206,7 +208,7 @@ class TD3:
             "policy": self.policy.init(k_pi, obs),
             "q": self.q_module.init(k_q, obs.nodes, obs.mask, self.policy.graph(obs.morph_id), obs.mask * 0.0),
         }
-        opts = self._optimizers(params)
+        opts = self._optimizers(params, variant)
         opt_state = {name: opts[name].init(params[name]) for name in opts}
         replay = Replay.empty(self.capacity, *obs.nodes.shape)
         zero = jnp.zeros((), jnp.int32)

@@ -52,6 +52,9 @@ class PolicyConfig:
     steps: int = 4  # NerveNet propagation steps
     hidden: int = 64  # NerveNet hidden size / SMP hidden size
     frozen: tuple[str, ...] = ("encoder", "messages", "decoder")  # frozen: encoder/embedding/messages/updater/decoder
+    # A sweep replaces `frozen`: seeds x sets lanes in one jit, each set's lanes in
+    # RUN_DIR/frozen-<groups>/seed_<n>/ (see frozen_optimizer)
+    frozen_sweep: tuple[str, ...] = ()  # frozen sets trained side by side (each: groups joined by "+", or "none")
     max_children: int = 3  # SMP: children concatenated per node
     d_model: int = 128  # transformer width
     init_log_std: float = 0.0  # state-independent log-std at initialisation
@@ -63,6 +66,18 @@ class PolicyConfig:
         unknown = set(self.frozen) - set(GROUPS)
         if unknown:
             raise ValueError(f"policy.frozen has unknown groups {sorted(unknown)}; known: {', '.join(GROUPS)}")
+        for entry in self.frozen_sweep:
+            unknown = set(_sweep_groups(entry)) - set(GROUPS)
+            if unknown:
+                raise ValueError(
+                    f"policy.frozen_sweep entry {entry!r} has unknown groups {sorted(unknown)}; known: "
+                    f'{", ".join(GROUPS)} (a set\'s groups joined by "+", sets by ",", "none" for a set that '
+                    "freezes nothing)"
+                )
+        if len(set(self.frozen_sets)) != len(self.frozen_sets):
+            raise ValueError(f"policy.frozen_sweep names a frozen set twice: {','.join(self.frozen_sweep)}")
+        if self.frozen_sweep and self.kind != "snowflake":
+            raise ValueError(f"policy.frozen_sweep: only the snowflake policy freezes groups, not {self.kind!r}")
         if self.steps < 1 or self.hidden < 2 or self.max_children < 1:
             raise ValueError("policy.steps, policy.hidden and policy.max_children must be positive")
         if self.topology not in TOPOLOGIES:
@@ -73,8 +88,22 @@ class PolicyConfig:
             )
 
     @property
+    def frozen_sets(self) -> tuple[tuple[str, ...], ...]:
+        """frozen_sweep as sets of groups, in its order (sorted within a set)."""
+        return tuple(tuple(sorted(_sweep_groups(entry))) for entry in self.frozen_sweep)
+
+    @property
     def squashed(self) -> bool:
         return self.kind in ("transformer", "smp") if self.squash is None else self.squash
+
+
+def _sweep_groups(entry: str) -> tuple[str, ...]:
+    return () if entry == "none" else tuple(g for g in entry.split("+") if g)
+
+
+def lane_name(frozen: tuple[str, ...]) -> str:
+    """The folder of a frozen-set sweep's lanes that freeze `frozen`: frozen-<groups joined by +>."""
+    return "frozen-" + ("+".join(frozen) or "none")
 
 
 class Graph(NamedTuple):
@@ -190,9 +219,24 @@ def make_policy(config: PolicyConfig, spec: GraphSpec) -> Policy:
     return Policy(config, spec, _PolicyModule(config, spec.max_nodes, _sweeps(spec), _types(spec)), children)
 
 
-def frozen_optimizer(optimizer: optax.GradientTransformation, params, frozen: tuple[str, ...]):
+def frozen_optimizer(
+    optimizer: optax.GradientTransformation,
+    params,
+    frozen: tuple[str, ...],
+    sweep: tuple[tuple[str, ...], ...] = (),
+    variant: int | jax.Array = 0,
+):
     """`optimizer` on every parameter except those under a group named in `frozen`, which
-    optax.set_to_zero keeps at their initial values (gradients still flow through them)."""
+    optax.set_to_zero keeps at their initial values (gradients still flow through them).
+
+    With `sweep` (several frozen sets, one per lane of a run that trains them side by side,
+    vmapped) the frozen set is data instead: the optimiser's state holds the lane's `variant`, an
+    index into `sweep`, and the gradients of that set's groups are zeroed before `optimizer` sees
+    them. Its global-norm clip then measures only the trained groups and Adam's moments of the
+    frozen ones stay 0, so their updates are exactly 0: the same steps as `frozen=sweep[variant]`.
+    """
+    if sweep:
+        return optax.chain(_lane_frozen(params, sweep, variant), optimizer)
 
     def label(path):
         return "frozen" if any(part in frozen for part in path) else "train"
@@ -200,6 +244,26 @@ def frozen_optimizer(optimizer: optax.GradientTransformation, params, frozen: tu
     flat = traverse_util.flatten_dict(params)
     labels = traverse_util.unflatten_dict({path: label(path) for path in flat})
     return optax.multi_transform({"train": optimizer, "frozen": optax.set_to_zero()}, labels)
+
+
+class LaneFrozenState(NamedTuple):
+    variant: jax.Array  # int32 []: which of the sweep's frozen sets this lane trains with
+
+
+def _lane_frozen(params, sweep: tuple[tuple[str, ...], ...], variant) -> optax.GradientTransformation:
+    """Zeroes the gradients of the groups that `sweep[state.variant]` freezes."""
+    flat = traverse_util.flatten_dict(params)
+    kept = {path: np.array([not any(part in s for part in path) for s in sweep], np.float32) for path in flat}
+    kept = traverse_util.unflatten_dict(kept)
+
+    def init(_):
+        return LaneFrozenState(jnp.asarray(variant, jnp.int32))
+
+    def update(updates, state, params=None):
+        del params
+        return jax.tree.map(lambda u, k: u * jnp.asarray(k)[state.variant].astype(u.dtype), updates, kept), state
+
+    return optax.GradientTransformation(init, update)
 
 
 class _QModule(nn.Module):
