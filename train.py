@@ -122,7 +122,8 @@ def check_memory(runner: Lifted, config: config_lib.Config) -> None:
     if free is not None and sharing * need > free:
         where = f"{sharing} cpu devices share" if sharing > 1 else f"{device.platform} device 0 has"
         raise ValueError(
-            f"td3.replay_size: {config.lanes} lane(s) x {len(learner.env.morphologies)} morphologies x "
+            f"td3.replay_size: {config.lanes} {'lane' if config.policy.frozen_sweep else 'seed'}(s) x "
+            f"{len(learner.env.morphologies)} morphologies x "
             f"{config.td3.replay_size:,} transitions need {need / 2**30:.1f} GiB of replay buffer on each "
             f"device, and {where} {free / 2**30:.1f} GiB free; lower td3.replay_size or --seeds"
         )
