@@ -59,8 +59,9 @@ def policy_for(run_dir, targets, episodes: int, episode_length: int | None, phys
     `physics` (a name in envs.PHYSICS) replaces the solver settings the run trained with."""
     run_dir = pathlib.Path(run_dir)
     config = checkpoint.read_config(run_dir)
-    if config.seeds > 1:
-        raise ValueError(f"{run_dir} holds {config.seeds} seeds; evaluate its seed_* folders")
+    if config.lanes > 1:
+        where = "frozen-*/seed_*" if config.policy.frozen_sweep else "seed_*"
+        raise ValueError(f"{run_dir} holds {config.lanes} runs side by side; evaluate its {where} folders")
     runner = _runner(config)
     length = episode_length or config.episode_length
     trained = runner.learner.env

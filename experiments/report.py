@@ -687,10 +687,10 @@ def cpu_frozen(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[s
         "",
         "Figure 5.6's five frozen sets, each as a job of its own (the GPU job `ch5-frozen` trains them side",
         "by side in one jit), seed 0 with train.py (commands below): Snowflake, 32 environments x 8 steps",
-        "per update in minibatches of 32, 10 epochs,",
-        "the learning rate decaying linearly to 0 at the planned steps. Thesis: training only the updater",
-        "is best, and every single group beats training the whole GNN. Seeds 1 and 2 of a job, where",
-        "`experiments/run.py cpu-frozen-c6-seeds` has trained them as far as its seed 0, are shown with it.",
+        "per update in minibatches of 32, 10 epochs, the learning rate decaying linearly to 0 at the planned",
+        "steps. Thesis: training only the updater is best, and every single group beats training the whole",
+        "GNN. Seeds 1 and 2 of a job, where `experiments/run.py cpu-frozen-c6-seeds` has trained them as",
+        "far as its seed 0, are shown with it.",
         "",
     ]
     rows = [

@@ -251,6 +251,10 @@ def test_a_frozen_set_sweep_runs_its_sets_side_by_side_as_runs_of_their_own(tmp_
         assert checkpoint.manager(run_dir / lane / "seed_0").latest_step() == 1
     out = capsys.readouterr().out
     assert "(mean of 1 seeds, frozen-none)" in out and "(mean of 1 seeds, frozen-encoder+messages)" in out
+    import eval as evaluate  # noqa: PLC0415
+
+    with pytest.raises(ValueError, match=r"holds 2 runs side by side; evaluate its frozen-\*/seed_\* folders"):
+        evaluate.policy_for(run_dir, ["cheetah_2_back"], 1, None)
     resumed = train.run(checkpoint.read_config(run_dir), run_dir, resume=True)
     assert [int(u) for u in resumed.update] == [2, 2]
     assert (run_dir / lanes[1] / "seed_0" / "progress.csv").read_text().count("\n") == 3  # header + 2 updates
