@@ -131,6 +131,33 @@ def test_td3_seeds_skip_their_gradient_steps_during_warm_up():
         np.testing.assert_allclose(a, b, rtol=2e-4, atol=2e-5)
 
 
+def test_a_td3_frozen_set_sweep_holds_each_lanes_set_and_trains_the_rest():
+    """The sweep in TD3's actor optimiser: a lane keeps its set's groups at their initial values
+    through learning updates; the lane that freezes nothing moves them."""
+    env = ProbeEnv("bandit", envs.load("cheetah_2_back"), num_envs=8)
+    policy = make_policy(PolicyConfig(kind="snowflake", hidden=16, steps=1, squash=True), GraphSpec.from_env(env))
+    config = TD3Config(
+        num_envs=8, batch_size=16, warmup=16, replay_size=256, steps_per_update=2, updates_per_step=1 / 4
+    )
+    sweep = ((), ("decoder", "encoder", "messages"))
+    runner = Lifted(TD3(env, policy, config, 10**4, frozen_sweep=sweep), seeds=[0, 0], devices=1, variants=[0, 1])
+    state = runner.init()
+    before = jax.tree.map(np.asarray, state.params["policy"]["params"]["body"]["net"])
+    update = runner.update()
+    for _ in range(3):  # update 0 collects at random, 1 and 2 learn
+        state, _ = update(state)
+    net = state.params["policy"]["params"]["body"]["net"]
+    for group in ("decoder", "encoder", "messages"):
+        for a, b in zip(jax.tree.leaves(net[group]), jax.tree.leaves(before[group]), strict=True):
+            np.testing.assert_array_equal(np.asarray(a)[1], b[1])  # lane 1 freezes them
+        assert any(
+            (np.asarray(a)[0] != b[0]).any()
+            for a, b in zip(jax.tree.leaves(net[group]), jax.tree.leaves(before[group]), strict=True)
+        )
+    updater = zip(jax.tree.leaves(net["updater"]), jax.tree.leaves(before["updater"]), strict=True)
+    assert any((np.asarray(a)[1] != b[1]).any() for a, b in updater)  # and trains the updater
+
+
 def test_td3_seeds_refill_an_emptied_buffer_before_they_learn_again():
     """`refill_updates`: after the buffer is emptied (a resume from a portable export), that many
     updates collect and take no gradient step, the cond a branch over vmapped seeds as in warm-up;
