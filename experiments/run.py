@@ -185,7 +185,7 @@ EXPERIMENTS: dict[str, tuple[Job, ...]] = {
     "ch5-minibatch": (_centipede("snowflake", 20, minibatches=16, suffix="-mb2048", **_GPU_BATCH),),
     "ch5-batch": (_centipede("snowflake", 20, minibatches=128, suffix="-b32768", **_GPU_BATCH),),
     # figure 5.6: its five frozen sets side by side in one jit (3 seeds x 5 sets), each set's seeds
-    # in a folder of their own; at 32 environments per seed a card steps 15 lanes about as fast as 3
+    # in a folder of their own (what 15 lanes cost against 3: bench/gpu_lanes.sh)
     "ch5-frozen": (
         dataclasses.replace(
             _FROZEN_BASE,
