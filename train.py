@@ -36,7 +36,7 @@ from amorph import config as config_lib
 from amorph.algos.ppo import PPO  # noqa: E402
 from amorph.algos.td3 import TD3  # noqa: E402
 from amorph.logging import RunLogger, line  # noqa: E402
-from amorph.models import GraphSpec, lane_name, make_policy  # noqa: E402
+from amorph.models import GraphSpec, make_policy  # noqa: E402
 from amorph.parallel import DEVICE_AXIS, Lifted, free_bytes, settled  # noqa: E402
 
 LEARNERS = {"ppo": PPO, "td3": TD3}
@@ -235,7 +235,7 @@ def run(
         f"update compiled {compiled - initialised:.0f} s after that (it compiles while the state is built)",
         flush=True,
     )
-    names = [lane_name(config.lane(i).policy.frozen) if sets else "" for i in range(config.lanes)]
+    names = [d.parent.name if sets else "" for d in dirs]  # a sweep's lanes: RUN/frozen-<groups>/seed_<n>
     state = _train(
         runner, update, state, loggers, managers, dirs, config.checkpoint_every, max_updates, stop_at_steps, names
     )

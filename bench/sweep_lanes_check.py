@@ -61,13 +61,14 @@ def main(argv=None) -> int:
     worst = 0.0
     for name in args.sets:
         lane = list(run.FROZEN).index(name)  # one seed per set: lane i is set i
-        _, before, single = _trained(_config(alone_jobs[name]), args.updates)
+        own_config = _config(alone_jobs[name])
+        _, before, single = _trained(own_config, args.updates)
         swept = jax.tree.map(np.asarray, runner.seed_slice(state, lane).params["policy"])
         own = jax.tree.map(np.asarray, single.params["policy"])
         scale = max(float(np.abs(x).max()) for x in jax.tree.leaves(own))
         pairs = zip(jax.tree.leaves(swept), jax.tree.leaves(own), strict=True)
         diff = max(float(np.abs(a - b).max()) for a, b in pairs)
-        two_runner, _, two = _trained(dataclasses.replace(_config(alone_jobs[name]), seeds=2), args.updates)
+        two_runner, _, two = _trained(dataclasses.replace(own_config, seeds=2), args.updates)
         paired = jax.tree.map(np.asarray, two_runner.seed_slice(two, 0).params["policy"])
         vmapped = max(
             float(np.abs(a - b).max()) for a, b in zip(jax.tree.leaves(paired), jax.tree.leaves(own), strict=True)

@@ -136,7 +136,7 @@ def frozen_lane(groups: str) -> str:
     """The folder of the sweep's lanes that freeze `groups` (a --policy.frozen value)."""
     from amorph.models import lane_name  # noqa: PLC0415  (imports JAX: only when needed)
 
-    return lane_name(tuple(sorted(g for g in groups.split(",") if g)))
+    return lane_name(tuple(g for g in groups.split(",") if g))
 
 
 # Table 6.1, and beside the training curve (exploration noise, episodes cut short where a call's
@@ -468,8 +468,9 @@ def run_job(exp: str, job: Job, args) -> dict | None:
     record.write_text(json.dumps(meta, indent=2) + "\n")
     results.mkdir(parents=True, exist_ok=True)
     for csv in seeds:
-        (results / f"{_seed_name(csv, run_dir, job)}.csv").parent.mkdir(parents=True, exist_ok=True)
-        shutil.copy(csv, results / f"{_seed_name(csv, run_dir, job)}.csv")
+        target = results / f"{_seed_name(csv, run_dir, job)}.csv"
+        target.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy(csv, target)
     shutil.copy(run_dir / "train.log", results / "train.log")
     shutil.copy(record, results / "meta.json")
     total = meta["train_wall_s"]

@@ -102,8 +102,8 @@ def _sweep_groups(entry: str) -> tuple[str, ...]:
 
 
 def lane_name(frozen: tuple[str, ...]) -> str:
-    """The folder of a frozen-set sweep's lanes that freeze `frozen`: frozen-<groups joined by +>."""
-    return "frozen-" + ("+".join(frozen) or "none")
+    """The folder of a frozen-set sweep's lanes that freeze `frozen`: frozen-<sorted groups joined by +>."""
+    return "frozen-" + ("+".join(sorted(frozen)) or "none")
 
 
 class Graph(NamedTuple):
