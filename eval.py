@@ -60,7 +60,8 @@ def policy_for(run_dir, targets, episodes: int, episode_length: int | None, phys
     run_dir = pathlib.Path(run_dir)
     config = checkpoint.read_config(run_dir)
     if config.lanes > 1:
-        where = "frozen-*/seed_*" if config.policy.frozen_sweep else "seed_*"
+        names = config.policy.lane_names
+        where = f"{names[0][: names[0].index('-')]}-*/seed_*" if names else "seed_*"
         raise ValueError(f"{run_dir} holds {config.lanes} runs side by side; evaluate its {where} folders")
     runner = _runner(config)
     length = episode_length or config.episode_length

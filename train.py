@@ -36,7 +36,7 @@ from amorph import config as config_lib
 from amorph.algos.ppo import PPO  # noqa: E402
 from amorph.algos.td3 import TD3  # noqa: E402
 from amorph.logging import RunLogger, line  # noqa: E402
-from amorph.models import GraphSpec, make_policy  # noqa: E402
+from amorph.models import make_policy, sweep_spec  # noqa: E402
 from amorph.parallel import DEVICE_AXIS, Lifted, free_bytes, settled  # noqa: E402
 
 LEARNERS = {"ppo": PPO, "td3": TD3}
@@ -52,7 +52,7 @@ def build(config: config_lib.Config, devices: int = 1):
         episode_length=config.episode_length,
         reset_pool=config.reset_pool,
     )
-    policy = make_policy(config.policy, GraphSpec.from_env(env, config.policy.topology))
+    policy = make_policy(config.policy, sweep_spec(config.policy, env))
     snowflake = config.policy.kind == "snowflake"
     frozen, sweep = (config.policy.frozen, config.policy.frozen_sets) if snowflake else ((), ())
     axis = DEVICE_AXIS if devices > 1 else None
@@ -66,12 +66,13 @@ def build(config: config_lib.Config, devices: int = 1):
         axis_name=axis,
         num_devices=devices,
         frozen_sweep=sweep,
+        graph_lanes=bool(config.policy.topology_sweep),
     )
 
 
 def lifted(config: config_lib.Config) -> Lifted:
-    """The learner of a run lifted over its lanes (seeds, and the sets of a frozen-set sweep) and
-    devices (config.devices resolved)."""
+    """The learner of a run lifted over its lanes (seeds, and the variants of a sweep) and devices
+    (config.devices resolved)."""
     seeds = [config.seed + i % config.seeds for i in range(config.lanes)]
     variants = [i // config.seeds for i in range(config.lanes)]
     return Lifted(build(config, config.devices), seeds, config.devices, variants)
@@ -224,8 +225,10 @@ def run(
     held.compiled = _wait(warming)
     update = _Update(held.compiled, runner.update())
     compiled = time.perf_counter()
-    sets = config.policy.frozen_sweep
-    sweep = f" x {len(sets)} frozen sets ({', '.join(sets)})" if sets else ""
+    p = config.policy
+    sets = p.frozen_sweep or p.topology_sweep
+    what = "frozen sets" if p.frozen_sweep else "topologies"
+    sweep = f" x {len(sets)} {what} ({', '.join(sets)})" if sets else ""
     print(
         f"{learner.env.batch_size} environments over {learner.env.names} on each of {config.devices} device(s), "
         f"{config.seeds} seed(s){sweep}; {config.algo} with a {config.policy.kind} policy; "
@@ -235,7 +238,7 @@ def run(
         f"update compiled {compiled - initialised:.0f} s after that (it compiles while the state is built)",
         flush=True,
     )
-    names = [d.parent.name if sets else "" for d in dirs]  # a sweep's lanes: RUN/frozen-<groups>/seed_<n>
+    names = [d.parent.name if sets else "" for d in dirs]  # a sweep's lanes: RUN/<variant>/seed_<n>
     state = _train(
         runner, update, state, loggers, managers, dirs, config.checkpoint_every, max_updates, stop_at_steps, names
     )
@@ -257,7 +260,7 @@ def _save(runner, managers, dirs, state) -> None:
 def _train(runner, update, state, loggers, managers, dirs, every, max_updates, stop_at, names):
     """The update loop: log every update; checkpoint every `every` updates, at the end, and when
     asked to stop (SIGTERM, Ctrl-C, `max_updates` done here, `stop_at` env steps reached). With
-    several lanes it shows the mean over each group of lanes of one name (a sweep's frozen set)."""
+    several lanes it shows the mean over each group of lanes of one name (a sweep's variant)."""
     learner = runner.learner
     groups = {name: [i for i, n in enumerate(names) if n == name] for name in dict.fromkeys(names)}
     done_here = 0

@@ -32,7 +32,6 @@ import orbax.checkpoint as ocp
 from flax import serialization
 
 from amorph.config import Config
-from amorph.models import lane_name
 
 
 def write_config(run_dir: pathlib.Path, config: Config) -> None:
@@ -55,15 +54,16 @@ def read_config(run_dir: pathlib.Path) -> Config:
 
 def seed_dirs(config: Config, run_dir: pathlib.Path) -> list[pathlib.Path]:
     """Where each lane of a run (`config.lane(i)`) keeps its checkpoints and logs: the run folder
-    itself for one seed, else RUN_DIR/seed_<n>/, and in a frozen-set sweep
-    RUN_DIR/frozen-<groups>/seed_<n>/."""
+    itself for one seed, else RUN_DIR/seed_<n>/, and in a sweep RUN_DIR/<variant>/seed_<n>/
+    (frozen-<groups> or topology-<name>: `PolicyConfig.lane_names`)."""
     run_dir = pathlib.Path(run_dir)
     if config.lanes == 1:
         return [run_dir]
-    lanes = [config.lane(i) for i in range(config.lanes)]
-    if not config.policy.frozen_sweep:
-        return [run_dir / f"seed_{lane.seed}" for lane in lanes]
-    return [run_dir / lane_name(lane.policy.frozen) / f"seed_{lane.seed}" for lane in lanes]
+    names = config.policy.lane_names
+    lanes = [(i, config.lane(i)) for i in range(config.lanes)]
+    if not names:
+        return [run_dir / f"seed_{lane.seed}" for _, lane in lanes]
+    return [run_dir / names[i // config.seeds] / f"seed_{lane.seed}" for i, lane in lanes]
 
 
 def resume_source(dirs: list[pathlib.Path]) -> str | None:

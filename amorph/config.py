@@ -58,15 +58,13 @@ class Config:
 
     @property
     def lanes(self) -> int:
-        """Learners trained side by side, vmapped in one jit: the seeds, times the frozen sets of a
-        policy.frozen_sweep."""
-        return self.seeds * max(1, len(self.policy.frozen_sweep))
+        """Learners trained side by side, vmapped in one jit: the seeds, times the variants of a
+        sweep (policy.frozen_sweep's sets or policy.topology_sweep's graphs)."""
+        return self.seeds * len(self.policy.lanes)
 
     def lane(self, i: int) -> Config:
-        """Lane i (sweep set i // seeds, seed seed + i % seeds) as a run of one seed: its config.json."""
-        policy = self.policy
-        if policy.frozen_sweep:
-            policy = dataclasses.replace(policy, frozen=policy.frozen_sets[i // self.seeds], frozen_sweep=())
+        """Lane i (sweep variant i // seeds, seed seed + i % seeds) as a run of one seed: its config.json."""
+        policy = self.policy.lanes[i // self.seeds]
         return dataclasses.replace(self, seed=self.seed + i % self.seeds, seeds=1, policy=policy)
 
     @property

@@ -116,8 +116,8 @@ class RunLogger:
 
 def seed_progress(run_dir: pathlib.Path) -> list[pathlib.Path]:
     """Each lane's progress.csv as train.py writes it: RUN/seed_<n>/ for several seeds,
-    RUN/frozen-<groups>/seed_<n>/ in a frozen-set sweep, RUN itself for one seed."""
-    several = sorted(run_dir.glob("seed_*/progress.csv")) or sorted(run_dir.glob("frozen-*/seed_*/progress.csv"))
+    RUN/<variant>/seed_<n>/ in a sweep (frozen-<groups>, topology-<name>), RUN itself for one seed."""
+    several = sorted(run_dir.glob("seed_*/progress.csv")) or sorted(run_dir.glob("*-*/seed_*/progress.csv"))
     return several or [c for c in [run_dir / "progress.csv"] if c.exists()]
 
 

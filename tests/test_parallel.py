@@ -14,12 +14,13 @@ import tempfile
 import jax
 import jax.numpy as jnp
 import numpy as np
+import pytest
 
 import envs
 from amorph import xla_flags
 from amorph.algos.ppo import PPO, PPOConfig
 from amorph.algos.td3 import TD3, TD3Config
-from amorph.models import GraphSpec, PolicyConfig, make_policy
+from amorph.models import GraphSpec, PolicyConfig, make_policy, sweep_spec
 from amorph.normalizer import Normalizer
 from amorph.parallel import DEVICE_AXIS, Lifted, _buffers, device_mesh, own_buffers, settled
 from envs.probes import ProbeEnv
@@ -90,6 +91,63 @@ def test_a_frozen_set_sweep_trains_each_lane_as_that_set_alone():
         bool((np.asarray(a) != b).any())
         for a, b in zip(jax.tree.leaves(moved), jax.tree.leaves(before["body"]["net"]["encoder"]), strict=True)
     )
+
+
+def _bandit_graphs(kind: str, topology: str = "morphology", sweep=(), td3: bool = False):
+    """A learner on the bandit over cheetah_3_front (a chain: its star differs from it)."""
+    env = ProbeEnv("bandit", envs.load("cheetah_3_front"), num_envs=16)
+    config = PolicyConfig(kind=kind, hidden=16, steps=2, d_model=16, topology=topology, topology_sweep=sweep)
+    policy = make_policy(config, sweep_spec(config, env))
+    if td3:
+        td3_config = TD3Config(
+            num_envs=16, batch_size=16, warmup=16, replay_size=256, steps_per_update=2, updates_per_step=1 / 4
+        )
+        return TD3(env, policy, td3_config, 10**4, graph_lanes=bool(sweep))
+    ppo = PPOConfig(num_envs=16, rollout=8, epochs=2, minibatches=2, lr=3e-3)
+    return PPO(env, policy, ppo, 60 * 128, graph_lanes=bool(sweep))
+
+
+@pytest.mark.parametrize(
+    "kind, sweep, td3",
+    [("nervenet", ("morphology", "star"), False), ("transformer", ("none", "line"), True)],
+)
+def test_a_topology_sweep_trains_each_lane_as_that_graph_alone(kind, sweep, td3):
+    """Lanes of one jit that differ only in their graph (figure 6.1's jobs side by side) take the
+    steps of runs on that topology alone, through PPO's rollout and TD3's replay (3 updates: the
+    first collects at random, two learn); the two lanes differ, so the graph is read."""
+    runner = Lifted(_bandit_graphs(kind, sweep=sweep, td3=td3), seeds=[1, 1], devices=1, variants=[0, 1])
+    state, update = runner.init(), runner.update()
+    np.testing.assert_array_equal(state.env_state.obs.morph_id[:, 0], [0, 1])  # lane 1 reads the spec's rows 1
+    for _ in range(3):
+        state, _ = update(state)
+    lanes = [jax.tree.leaves(runner.seed_slice(state, v).params) for v in range(2)]
+    for v, topology in enumerate(sweep):
+        alone = Lifted(_bandit_graphs(kind, topology, td3=td3), seeds=[1], devices=1)
+        single, step = alone.init(), alone.update()
+        for _ in range(3):
+            single, _ = step(single)
+        for a, b in zip(lanes[v], jax.tree.leaves(single.params), strict=True):  # float32 rounding under vmap
+            np.testing.assert_allclose(a, b, rtol=2e-3, atol=2e-4)
+    assert max(float(np.abs(a - b).max()) for a, b in zip(*lanes, strict=True)) > 1e-3
+
+
+def test_a_topology_sweeps_spec_stacks_each_topologys_rows():
+    """Row v * K + k of a sweep's spec is morphology k under topology v, for K = 2 morphologies; a
+    transformer's "none" rows attend everywhere (as no mask does)."""
+    env = ProbeEnv("bandit", envs.load("walker_3_main"), num_envs=2)
+    env.morphologies = [envs.load("walker_3_main"), envs.load("cheetah_3_front")]
+    config = PolicyConfig(kind="smp", topology_sweep=("morphology", "line", "star"))
+    spec = sweep_spec(config, env)
+    assert spec.adjacency.shape == (6, 3, 3) and spec.names[3] == "cheetah_3_front (line)"
+    for v, topology in enumerate(config.topology_sweep):
+        alone = GraphSpec.from_env(env, topology)
+        np.testing.assert_array_equal(spec.adjacency[2 * v : 2 * v + 2], alone.adjacency)
+        np.testing.assert_array_equal(spec.parents[2 * v : 2 * v + 2], alone.parents)
+        np.testing.assert_array_equal(spec.node_types[2 * v : 2 * v + 2], alone.node_types)
+    none = sweep_spec(PolicyConfig(kind="transformer", topology_sweep=("line", "none")), env)
+    np.testing.assert_array_equal(none.adjacency[2:], none.mask[2:, :, None] & none.mask[2:, None, :])
+    assert sweep_spec(PolicyConfig(kind="nervenet", topology_sweep=("line", "none")), env).adjacency[2:].sum() == 0
+    assert sweep_spec(PolicyConfig(kind="nervenet", topology_sweep=("line", "full")), env).parents is None
 
 
 def _bandit_td3(warmup: int, refill: int = 0):

@@ -44,3 +44,16 @@ def action_mask(spec, obs) -> jax.Array:
     """Real, actuated nodes: the root's output is discarded by the environment."""
     types = jnp.asarray(spec.node_types)[obs.morph_id]
     return obs.mask & (types != 0)
+
+
+def lane_graph(env_state, variant, num_morphs: int):
+    """`env_state` for lane `variant` of a topology sweep: its observations' morph ids offset by
+    variant * K, so that the policy gathers that topology's rows of the stacked spec
+    (models.sweep_spec). `kept_graph` keeps them so through every step."""
+    obs = env_state.obs
+    return env_state.replace(obs=obs.replace(morph_id=obs.morph_id + variant * num_morphs))
+
+
+def kept_graph(before, after):
+    """`after` (env.step of `before`) with `before`'s morph ids: a sweep lane's graph stays its own."""
+    return after.replace(obs=after.obs.replace(morph_id=before.obs.morph_id))

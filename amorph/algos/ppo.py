@@ -18,7 +18,7 @@ import optax
 from flax import linen as nn
 from flax import struct
 
-from amorph.algos.common import action_mask, episode_metrics, pmean
+from amorph.algos.common import action_mask, episode_metrics, kept_graph, lane_graph, pmean
 from amorph.models import Policy, frozen_optimizer, make_graph_value
 from amorph.models.common import MLP
 from amorph.normalizer import Normalizer
@@ -190,6 +190,7 @@ class PPO:
         axis_name: str | None = None,
         num_devices: int = 1,
         frozen_sweep: tuple[tuple[str, ...], ...] = (),
+        graph_lanes: bool = False,
     ):
         self.env, self.policy, self.config = env, policy, config
         self.value_module = ValueMLP() if config.value == "mlp" else make_graph_value(policy.config, policy.spec)
@@ -199,6 +200,9 @@ class PPO:
         self.steps_per_update = self.local_steps * num_devices
         self.num_updates = max(1, total_steps // self.steps_per_update)
         self.frozen, self.frozen_sweep = frozen, frozen_sweep  # a sweep: `init`'s variant picks the set
+        # a topology sweep: `init`'s variant picks the lane's graph, the policy's spec holding every
+        # topology's rows (models.sweep_spec); its observations carry morph ids offset to them
+        self.graph_lanes = graph_lanes
         self.axis_name = axis_name
 
     def _optimizer(self, params, variant: int | jax.Array = 0):
@@ -223,10 +227,12 @@ class PPO:
 
     def init(self, key: jax.Array, device: int | jax.Array = 0, variant: int | jax.Array = 0) -> TrainState:
         """Parameters from `key` (the same on every device); environments and sampling from `key`
-        folded with the device index; `variant`: the lane's frozen set in a sweep."""
+        folded with the device index; `variant`: the lane's frozen set or graph in a sweep."""
         k_pi, k_v = jax.random.split(key)
         k_env, k_run = jax.random.split(jax.random.fold_in(key, device))
         env_state = jax.jit(self.env.reset)(k_env)  # jitted even when init runs eagerly (see Lifted.init)
+        if self.graph_lanes:
+            env_state = lane_graph(env_state, variant, len(self.env.morphologies))
         obs = env_state.obs
         params = {
             "policy": self.policy.init(k_pi, obs),
@@ -249,6 +255,8 @@ class PPO:
             logp = gaussian_logp(action, extras["mean"], extras["log_std"], action_mask(self.policy.spec, nobs))
             value = self.value_fn(state.params["value"], nobs)
             nxt = self.env.step(env_state, action)
+            if self.graph_lanes:
+                nxt = kept_graph(env_state, nxt)
             final = normalizer(nxt.info["last_obs"], obs.mask, config.obs_clip)
             record = Rollout(
                 obs=nobs.nodes,

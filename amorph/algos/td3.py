@@ -28,7 +28,7 @@ import jax.numpy as jnp
 import optax
 from flax import struct
 
-from amorph.algos.common import action_mask, episode_metrics, pmean
+from amorph.algos.common import action_mask, episode_metrics, kept_graph, lane_graph, pmean
 from amorph.models import Policy, frozen_optimizer, make_q
 from amorph.models.common import masked_mean
 from envs.batch import GraphObs
@@ -152,6 +152,7 @@ class TD3:
         axis_name: str | None = None,
         num_devices: int = 1,
         frozen_sweep: tuple[tuple[str, ...], ...] = (),
+        graph_lanes: bool = False,
     ):
         if not policy.config.squashed:
             raise ValueError("TD3 needs a bounded actor: set policy.squash true")
@@ -159,6 +160,7 @@ class TD3:
         self.q_module, _ = make_q(policy.config, policy.spec)
         self.per_node = policy.config.kind != "smp"
         self.frozen, self.frozen_sweep, self.axis_name = frozen, frozen_sweep, axis_name  # sweep: see PPO
+        self.graph_lanes = graph_lanes  # a topology sweep: `init`'s variant picks the graph (see PPO)
         self.num_morphs = len(env.morphologies)
         self.local_steps = env.batch_size * config.steps_per_update
         self.steps_per_update = self.local_steps * num_devices
@@ -203,6 +205,8 @@ class TD3:
         k_pi, k_q = jax.random.split(key)
         k_env, k_run = jax.random.split(jax.random.fold_in(key, device))
         env_state = jax.jit(self.env.reset)(k_env)  # jitted even when init runs eagerly (see Lifted.init)
+        if self.graph_lanes:
+            env_state = lane_graph(env_state, variant, self.num_morphs)
         obs = env_state.obs
         params = {
             "policy": self.policy.init(k_pi, obs),
@@ -228,6 +232,8 @@ class TD3:
             uniform = jax.random.uniform(k_rand, acting.shape, minval=-1.0, maxval=1.0)
             action = jnp.where(random_phase, uniform, acting) * amask
             nxt = self.env.step(env_state, action)
+            if self.graph_lanes:
+                nxt = kept_graph(env_state, nxt)
             row = {
                 "obs": obs.nodes,
                 "next_obs": nxt.info["last_obs"],
@@ -239,8 +245,9 @@ class TD3:
 
         return jax.lax.scan(one_step, state.env_state, jax.random.split(key, c.steps_per_update))
 
-    def _sample(self, replay: Replay, key) -> dict:
-        """batch_size transitions of every morphology: [K * batch_size, ...]."""
+    def _sample(self, replay: Replay, key, graph_ids: jax.Array | None = None) -> dict:
+        """batch_size transitions of every morphology: [K * batch_size, ...]. `graph_ids` [B]: each
+        environment's morph id as its observations carry it (offset in a topology sweep's lane)."""
         e, bs = self.env.num_envs, self.config.batch_size
         k_t, k_e = jax.random.split(key)
         t = jax.random.randint(k_t, (self.num_morphs, bs), 0, replay.size)
@@ -248,15 +255,15 @@ class TD3:
         t, col = t.reshape(-1), col.reshape(-1)
         morph_id = col // e
         batch = {name: getattr(replay, name)[t, col] for name in ("obs", "next_obs", "action", "reward", "terminal")}
-        batch["morph_id"] = morph_id
+        batch["morph_id"] = morph_id if graph_ids is None else graph_ids[col]
         batch["mask"] = self.mask[morph_id]
         return batch
 
-    def _critic_step(self, replay: Replay, opts: dict, carry, key):
+    def _critic_step(self, replay: Replay, graph_ids, opts: dict, carry, key):
         params, target, opt_state = carry
         c = self.config
         k_sample, k_noise = jax.random.split(key)
-        b = self._sample(replay, k_sample)
+        b = self._sample(replay, k_sample, graph_ids)
         obs = GraphObs(b["obs"], b["mask"], b["morph_id"])
         next_obs = GraphObs(b["next_obs"], b["mask"], b["morph_id"])
         amask = action_mask(self.policy.spec, next_obs)
@@ -276,10 +283,10 @@ class TD3:
         metrics = {"critic_loss": loss, "q": masked_mean(q[0], real).mean()}
         return (params, target, {**opt_state, "q": q_opt}), (metrics, obs)
 
-    def _round(self, replay: Replay, opts: dict, carry, key):
+    def _round(self, replay: Replay, graph_ids, opts: dict, carry, key):
         """policy_delay critic steps, then one actor step on the last batch and a target update."""
         keys = jax.random.split(key, self.config.policy_delay)
-        step = functools.partial(self._critic_step, replay, opts)
+        step = functools.partial(self._critic_step, replay, graph_ids, opts)
         carry, (metrics, obs) = jax.lax.scan(step, carry, keys, unroll=self.config.unroll > 1)
         params, target, opt_state = carry
         obs = jax.tree.map(lambda x: x[-1], obs)
@@ -300,9 +307,10 @@ class TD3:
         metrics["saturated_actions"] = saturated_fraction(action, action_mask(self.policy.spec, obs))
         return (params, target, {**opt_state, "policy": pi_opt}), metrics
 
-    def train(self, replay: Replay, carry, key):
-        """`rounds` rounds of gradient steps on `replay`: (params, target, opt_state) -> same, metrics."""
-        one_round = functools.partial(self._round, replay, self._optimizers(carry[0]))
+    def train(self, replay: Replay, carry, key, graph_ids: jax.Array | None = None):
+        """`rounds` rounds of gradient steps on `replay`: (params, target, opt_state) -> same, metrics.
+        `graph_ids`: the environments' morph ids where a topology sweep offsets them (see `_sample`)."""
+        one_round = functools.partial(self._round, replay, graph_ids, self._optimizers(carry[0]))
         keys = jax.random.split(key, self.rounds)
         carry, metrics = jax.lax.scan(one_round, carry, keys, unroll=min(self.config.unroll, self.rounds))
         return carry, jax.tree.map(jnp.mean, metrics)
@@ -335,7 +343,7 @@ class TD3:
         replay = state.replay.add(rows)
 
         def train(carry):
-            return self.train(replay, carry, k_train)
+            return self.train(replay, carry, k_train, env_state.obs.morph_id if self.graph_lanes else None)
 
         def skip(carry):  # no gradient step, so no loss to log: nan (the CSV's "nan", no TensorBoard point)
             return carry, {name: jnp.full((), jnp.nan) for name in self.LOSSES}

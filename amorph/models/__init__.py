@@ -42,6 +42,7 @@ __all__ = [
     "make_graph_value",
     "make_policy",
     "make_q",
+    "sweep_spec",
 ]
 
 
@@ -55,6 +56,8 @@ class PolicyConfig:
     # A sweep replaces `frozen`: seeds x sets lanes in one jit, each set's lanes in
     # RUN_DIR/frozen-<groups>/seed_<n>/ (see frozen_optimizer)
     frozen_sweep: tuple[str, ...] = ()  # frozen sets trained side by side (each: groups joined by "+", or "none")
+    # A topology sweep replaces `topology` likewise: lanes in RUN_DIR/topology-<name>/seed_<n>/ (see sweep_spec)
+    topology_sweep: tuple[str, ...] = ()  # graphs trained side by side, one lane per seed and topology
     max_children: int = 3  # SMP: children concatenated per node
     d_model: int = 128  # transformer width
     init_log_std: float = 0.0  # state-independent log-std at initialisation
@@ -78,6 +81,7 @@ class PolicyConfig:
             raise ValueError(f"policy.frozen_sweep names a frozen set twice: {','.join(self.frozen_sweep)}")
         if self.frozen_sweep and self.kind != "snowflake":
             raise ValueError(f"policy.frozen_sweep: only the snowflake policy freezes groups, not {self.kind!r}")
+        self._check_topology_sweep()
         if self.steps < 1 or self.hidden < 2 or self.max_children < 1:
             raise ValueError("policy.steps, policy.hidden and policy.max_children must be positive")
         if self.topology not in TOPOLOGIES:
@@ -86,6 +90,43 @@ class PolicyConfig:
             raise ValueError(
                 f"policy.topology {self.topology!r}: SMP passes messages along a tree; choose one of {', '.join(TREES)}"
             )
+
+    def _check_topology_sweep(self) -> None:
+        sweep = self.topology_sweep
+        if not sweep:
+            return
+        unknown = [t for t in sweep if t not in TOPOLOGIES]
+        if unknown:
+            raise ValueError(
+                f"policy.topology_sweep has unknown topologies {unknown}; choose from {', '.join(TOPOLOGIES)}"
+            )
+        if len(set(sweep)) != len(sweep):
+            raise ValueError(f"policy.topology_sweep names a topology twice: {','.join(sweep)}")
+        if self.frozen_sweep:
+            raise ValueError("policy.topology_sweep and policy.frozen_sweep: a run sweeps one of them, not both")
+        if self.kind == "mlp":
+            raise ValueError("policy.topology_sweep: the mlp policy reads no graph")
+        if self.kind == "smp" and not set(sweep) <= set(TREES):
+            raise ValueError(
+                f"policy.topology_sweep {','.join(sweep)}: SMP passes messages along a tree; choose from "
+                f"{', '.join(TREES)}"
+            )
+
+    @property
+    def lanes(self) -> tuple[PolicyConfig, ...]:
+        """The policy of each of a sweep's variants, as a run without a sweep (one: this policy)."""
+        if self.frozen_sweep:
+            return tuple(dataclasses.replace(self, frozen=s, frozen_sweep=()) for s in self.frozen_sets)
+        if self.topology_sweep:
+            return tuple(dataclasses.replace(self, topology=t, topology_sweep=()) for t in self.topology_sweep)
+        return (self,)
+
+    @property
+    def lane_names(self) -> tuple[str, ...]:
+        """The folder of each variant's lanes: frozen-<groups> or topology-<name> (() without a sweep)."""
+        if self.frozen_sweep:
+            return tuple(lane_name(s) for s in self.frozen_sets)
+        return tuple(f"topology-{t}" for t in self.topology_sweep)
 
     @property
     def frozen_sets(self) -> tuple[tuple[str, ...], ...]:
@@ -146,7 +187,7 @@ class _Body(nn.Module):
             net = NerveNet(c.steps, c.hidden, self.out, type_rows=self.types, name="net")
             return net(nodes, mask, graph.adjacency, graph.types), None
         if c.kind == "transformer":
-            attend = graph.adjacency if c.topology != "none" else None
+            attend = graph.adjacency if c.topology != "none" or c.topology_sweep else None  # see sweep_spec
             return Transformer(d_model=c.d_model, out=self.out, name="net")(nodes, mask, attend)
         return SMP(hidden=c.hidden, out=self.out, sweeps=self.sweeps, name="net")(
             nodes, mask, graph.children, graph.parents
@@ -212,6 +253,22 @@ def _sweeps(spec: GraphSpec) -> int:
 def _types(spec: GraphSpec) -> tuple[tuple[int, ...], ...]:
     """The batch's distinct rows of node types (static: they select the typed GRU's work)."""
     return tuple(sorted({tuple(int(t) for t in row) for row in spec.node_types}))
+
+
+def sweep_spec(config: PolicyConfig, env) -> GraphSpec:
+    """The graph arrays a run's policy gathers from: its topology's, or for a topology sweep every
+    topology's stacked, rows v * K + k holding morphology k under `topology_sweep[v]`. Lane v reads
+    its own rows through morph ids offset by v * K (the learners' `graph_lanes`). A transformer
+    reads "none" as no mask, so in a sweep that topology's rows attend everywhere, which is the same."""
+    if not config.topology_sweep:
+        return GraphSpec.from_env(env, config.topology)
+    specs = [GraphSpec.from_env(env, t) for t in config.topology_sweep]
+    if config.kind == "transformer":
+        specs = [
+            dataclasses.replace(s, adjacency=s.mask[:, :, None] & s.mask[:, None, :]) if s.topology == "none" else s
+            for s in specs
+        ]
+    return GraphSpec.stacked(specs)
 
 
 def make_policy(config: PolicyConfig, spec: GraphSpec) -> Policy:

@@ -41,6 +41,21 @@ class GraphSpec:
         names = tuple(m.name for m in morphs)
         return cls(g["adjacency"], g["node_types"], g["mask"], g["parents"], feature_size, topology, names)
 
+    @classmethod
+    def stacked(cls, specs: list[GraphSpec]) -> GraphSpec:
+        """Specs of one batch under several topologies as one: rows v * K + k hold morphology k
+        under specs[v] (parents only where every topology is a tree)."""
+        parents = None if any(s.parents is None for s in specs) else np.concatenate([s.parents for s in specs])
+        return cls(
+            np.concatenate([s.adjacency for s in specs]),
+            np.concatenate([s.node_types for s in specs]),
+            np.concatenate([s.mask for s in specs]),
+            parents,
+            specs[0].feature_size,
+            ",".join(s.topology for s in specs),
+            tuple(f"{name} ({s.topology})" for s in specs for name in s.names),
+        )
+
     @property
     def max_nodes(self) -> int:
         return self.mask.shape[1]
