@@ -264,6 +264,47 @@ def test_a_frozen_set_sweep_runs_its_sets_side_by_side_as_runs_of_their_own(tmp_
         PolicyConfig(frozen_sweep=("encoder+decodr",))
 
 
+def test_a_topology_sweep_runs_its_graphs_side_by_side_as_runs_of_their_own(tmp_path, capsys):
+    """--policy.topology_sweep over two morphologies (K = 2, so lane 1 reads the spec's rows 2-3):
+    each lane is a run folder of its own whose parameters are those of a run on that graph alone,
+    and eval.py takes the lane folders, not the sweep's."""
+    argv = ["--policy.kind", "nervenet", "--policy.topology_sweep", "morphology,star", "--seeds", "2"]
+    parsed = from_args(parser("t").parse_args(argv))
+    assert parsed.policy.topology_sweep == ("morphology", "star") and parsed.lanes == 4
+    assert parsed.lane(3).policy.topology == "star" and parsed.lane(3).seed == 1
+    policy = PolicyConfig(kind="nervenet", hidden=8, steps=1, topology_sweep=("morphology", "star"))
+    two = ("cheetah_2_back", "cheetah_3_front")  # the second a chain, so its star differs from it
+    config = dataclasses.replace(TINY, morphologies=two, policy=policy)
+    run_dir = tmp_path / "sweep"
+    state = train.run(config, run_dir, resume=False, max_updates=1)
+    lanes = ["topology-morphology", "topology-star"]
+    assert [d.relative_to(run_dir) for d in checkpoint.seed_dirs(config, run_dir)] == [
+        pathlib.Path(lane, "seed_0") for lane in lanes
+    ]
+    saved = checkpoint.read_config(run_dir / lanes[1] / "seed_0")
+    assert (saved.policy.topology, saved.policy.topology_sweep, saved.seeds) == ("star", (), 1)
+    assert "(mean of 1 seeds, topology-star)" in capsys.readouterr().out
+    alone = train.run(dataclasses.replace(config, policy=saved.policy), tmp_path / "star", resume=False, max_updates=1)
+    lanes_params = [jax.tree.leaves(jax.tree.map(lambda x, v=v: x[v], state.params)) for v in range(2)]
+    for a, b in zip(lanes_params[1], jax.tree.leaves(alone.params), strict=True):
+        np.testing.assert_allclose(a, b, rtol=1e-4, atol=1e-5)
+    assert max(float(np.abs(a - b).max()) for a, b in zip(*lanes_params, strict=True)) > 1e-4
+    import eval as evaluate  # noqa: PLC0415
+
+    with pytest.raises(ValueError, match=r"holds 2 runs side by side; evaluate its topology-\*/seed_\* folders"):
+        evaluate.policy_for(run_dir, ["cheetah_2_back"], 1, None)
+    evaluate.policy_for(run_dir / lanes[1] / "seed_0", ["cheetah_3_front"], 1, None)  # a lane is a run
+    for bad, match in [
+        (dict(kind="nervenet", topology_sweep=("star", "ring")), r"unknown topologies \['ring'\]"),
+        (dict(kind="nervenet", topology_sweep=("star", "star")), "names a topology twice"),
+        (dict(kind="mlp", topology_sweep=("star",)), "the mlp policy reads no graph"),
+        (dict(kind="smp", topology_sweep=("star", "full")), "SMP passes messages along a tree"),
+        (dict(topology_sweep=("star",), frozen_sweep=("none",)), "sweeps one of them, not both"),
+    ]:
+        with pytest.raises(ValueError, match=match):
+            PolicyConfig(**bad)
+
+
 def test_fresh_restored_and_updated_states_share_one_compiled_update(tmp_path):
     """A resumed run compiles its update once, as a fresh run does: a restored checkpoint holds
     leaves committed to the device and leaves that are not, and jit compiled every such mix anew
