@@ -63,10 +63,11 @@ class Job:
     def __init__(self, folder: pathlib.Path):
         self.folder = folder
         self.meta = json.loads((folder / "meta.json").read_text())
-        self.csvs = sorted(folder.glob("seed_*.csv")) or sorted(folder.glob("frozen-*/seed_*.csv"))
+        self.csvs = sorted(folder.glob("seed_*.csv")) or sorted(folder.glob("*-*/seed_*.csv"))
 
     def lanes(self) -> dict[str, Job]:
-        """A frozen-set sweep's sets, each as a job of its seeds (by folder: frozen-<groups>); {} else."""
+        """A sweep's variants, each as a job of its seeds (by folder: frozen-<groups>,
+        topology-<name>); {} else."""
         out = {}
         for name in sorted({c.parent.name for c in self.csvs if c.parent != self.folder}):
             lane = copy.copy(self)
@@ -76,9 +77,12 @@ class Job:
 
     @property
     def seeds(self) -> str:
-        """How many seeds: '3', or '3 x 5 frozen sets' for a sweep."""
+        """How many seeds: '3', or '3 x 5 frozen sets' ('3 x 4 topologies') for a sweep."""
         lanes = self.lanes()
-        return f"{len(self.csvs) // len(lanes)} x {len(lanes)} frozen sets" if lanes else str(len(self.csvs))
+        if not lanes:
+            return str(len(self.csvs))
+        what = "frozen sets" if next(iter(lanes)).startswith("frozen-") else "topologies"
+        return f"{len(self.csvs) // len(lanes)} x {len(lanes)} {what}"
 
     @property
     def partial(self) -> bool:
@@ -421,6 +425,20 @@ def frozen(jobs: dict[str, Job], figures: pathlib.Path, rel: str) -> list[str]:
     return lines + ["", f"![frozen sets]({rel}/fig5_6.png)", ""]
 
 
+def topology_runs(walker: dict[str, Job], topology: dict[str, Job]) -> dict[str, Job]:
+    """Figure 6.1's runs by policy and graph (smp-star, nervenet-full, ...): SMP on the morphology is
+    ch6-walker's SMP job, its star and line are jobs of their own, and NerveNet's four graphs are
+    the lanes of two sweep jobs (nervenet-morphology-star, nervenet-line-full)."""
+    runs = {"smp-morphology": walker["smp"]} if "smp" in walker else {}
+    for name, job in topology.items():
+        lanes = job.lanes()
+        if not lanes:
+            runs[name] = job
+        kind = name.split("-")[0]
+        runs.update({f"{kind}-{lane.removeprefix('topology-')}": part for lane, part in lanes.items()})
+    return runs
+
+
 def chapter6(walker: dict[str, Job], topology: dict[str, Job], figures: pathlib.Path, rel: str) -> list[str]:
     lines = ["## Chapter 6: Amorpheus", ""]
     if walker:
@@ -448,12 +466,13 @@ def chapter6(walker: dict[str, Job], topology: dict[str, Job], figures: pathlib.
         robots = dict.fromkeys(trained, [])
         lines += _eval_table(walker, columns, "train-robots", "training robot", robots, [], "mean of the robots")
     lines += ["", "### Topology ablation (figure 6.1)", ""]
-    if topology:
-        lines += ["| job | final return |", "|---|---|"]
-        for name, job in topology.items():
+    graphs = topology_runs(walker, topology)
+    if graphs:
+        lines += ["| policy and graph | final return |", "|---|---|"]
+        for name, job in graphs.items():
             lines.append(f"| {name} | {_fmt(*job.final('mean_return')[:2], job.partial)} |")
         for kind in ("smp", "nervenet"):
-            groups = {n.removeprefix(kind + "-"): j for n, j in topology.items() if n.startswith(kind + "-")}
+            groups = {n.removeprefix(kind + "-"): j for n, j in graphs.items() if n.startswith(kind + "-")}
             if groups:
                 _plot_curves(
                     groups,

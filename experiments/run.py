@@ -163,9 +163,22 @@ def _walker(kind: str, topology: str | None = None, evals=(), sized=_TD3_GPU) ->
 
 
 # figure 6.1: SMP passes messages along a tree, so it has no fully connected variant (6.1a-b); NerveNet has (6.1c)
-_TOPOLOGY_JOBS = tuple(("smp", t) for t in ("morphology", "star", "line")) + tuple(
-    ("nervenet", t) for t in ("morphology", "star", "line", "full")
-)
+_SMP_TOPOLOGIES, _NERVENET_TOPOLOGIES = ("morphology", "star", "line"), ("morphology", "star", "line", "full")
+_TOPOLOGY_JOBS = tuple(("smp", t) for t in _SMP_TOPOLOGIES) + tuple(("nervenet", t) for t in _NERVENET_TOPOLOGIES)
+
+
+# NerveNet's graphs side by side, two per job (3 seeds x 2 topologies in one jit), each topology's
+# seeds in a folder of their own. Two jobs, not one of 12 lanes: a job continues on a fresh machine
+# from its lanes' lean exports, 3.5 MB each for NerveNet's actor and twin critics (1.16 + 2.32 MB
+# of float32 parameters), and a call carries 64 MiB in all, the wheels and the checkout about 36 MB
+# of it. SMP's graphs run as jobs of their own (its star needs 6 children a node, the others 3),
+# and its morphology graph is ch6-walker's SMP job (the same command), which report.py shows here too.
+def _nervenet_sweep(topologies: tuple[str, ...]) -> Job:
+    base = _walker("nervenet")
+    name = "nervenet-" + "-".join(topologies)
+    return dataclasses.replace(base, name=name, args=base.args + ("--policy.topology_sweep", ",".join(topologies)))
+
+
 EXPERIMENTS: dict[str, tuple[Job, ...]] = {
     # figure 5.7 and table 5.1 / figure 5.11 (KL and clipped fraction are in every progress.csv);
     # figure 5.8 from the evals of the centipede_20 jobs
@@ -196,7 +209,11 @@ EXPERIMENTS: dict[str, tuple[Job, ...]] = {
     # figure 6.4 and table 6.1
     "ch6-walker": (_walker("transformer", evals=_WALKER_EVALS), _walker("smp", evals=_WALKER_EVALS)),
     # figure 6.1
-    "ch6-topology": tuple(_walker(kind, topology) for kind, topology in _TOPOLOGY_JOBS),
+    "ch6-topology": (
+        *(_walker("smp", topology) for topology in _SMP_TOPOLOGIES[1:]),
+        _nervenet_sweep(_NERVENET_TOPOLOGIES[:2]),
+        _nervenet_sweep(_NERVENET_TOPOLOGIES[2:]),
+    ),
 }
 
 # Experiments sized for a 2-core development CPU (one seed each; run them by name, e.g.
@@ -290,7 +307,7 @@ START_UP_S = 120.0
 
 def _seed_name(csv: pathlib.Path, run_dir: pathlib.Path, job: Job) -> str:
     """seed_<n> of a seed's progress.csv (a one-seed run keeps it in the run folder: its first seed),
-    frozen-<groups>/seed_<n> in a frozen-set sweep."""
+    <variant>/seed_<n> in a sweep (frozen-<groups>, topology-<name>)."""
     return f"seed_{job.first_seed}" if csv.parent == run_dir else csv.parent.relative_to(run_dir).as_posix()
 
 

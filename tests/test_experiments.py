@@ -59,16 +59,32 @@ def test_every_jobs_policy_builds_on_its_robots(exp):
             robot_sets += [[name] for name in evaluate.targets_of(evaluate.parser().parse_args(["d", *ev.args]))]
         for names in robot_sets:
             morphs = [envs.load(name) for name in names]
-            spec = GraphSpec.from_morphologies(morphs, config.policy.topology, max(m.num_nodes for m in morphs), 8)
-            make_policy(config.policy, spec)
+            for policy in config.policy.lanes:  # each graph of a topology sweep
+                spec = GraphSpec.from_morphologies(morphs, policy.topology, max(m.num_nodes for m in morphs), 8)
+                make_policy(policy, spec)
 
 
 def test_chapter6_topology_jobs_are_figure_6_1s():
     expected = {f"smp-{t}" for t in ("morphology", "star", "line")} | {
         f"nervenet-{t}" for t in ("morphology", "star", "line", "full")
     }
-    for exp in ("ch6-topology", "cpu-topology-walker"):  # the GPU jobs and their CPU-sized copies
-        assert {job.name for job in run.EXPERIMENTS.get(exp) or run.CPU_EXPERIMENTS[exp]} == expected
+    cpu = {job.name: job for job in run.CPU_EXPERIMENTS["cpu-topology-walker"]}
+    assert set(cpu) == expected
+
+    def config(job):
+        return config_lib.from_args(config_lib.parser("x").parse_args(run.command(job, "d", 1000, "full")[2:]))
+
+    # on the GPU: NerveNet's four graphs as two sweeps, whose lanes are the four jobs one by one
+    # would be; SMP's star and line; SMP's morphology graph is ch6-walker's SMP job, the same run
+    gpu = {job.name: job for job in run.EXPERIMENTS["ch6-topology"]}
+    assert set(gpu) == {"smp-star", "smp-line", "nervenet-morphology-star", "nervenet-line-full"}
+    for name in ("nervenet-morphology-star", "nervenet-line-full"):
+        swept = config(gpu[name])
+        for i, t in enumerate(name.split("-")[1:]):
+            alone = config(run._walker("nervenet", t))
+            assert swept.lane(3 * i) == dataclasses.replace(alone, seeds=1)
+    walker_smp = next(job for job in run.EXPERIMENTS["ch6-walker"] if job.name == "smp")
+    assert config(walker_smp) == config(run._walker("smp", "morphology"))
     # the CPU-sized experiments have names of their own (a plain `run.py` runs EXPERIMENTS only)
     assert not set(run.CPU_EXPERIMENTS) & set(run.EXPERIMENTS)
 
@@ -240,6 +256,26 @@ def test_report_reads_figure_5_6_from_the_sweep_jobs_lanes(tmp_path):
     # in FROZEN's order; each the mean (s.e.) over its two seeds: -5, -15 and 30, 50
     assert "| train-all | -10 (5) *partial* |\n| train-updater | 40 (10) *partial* |" in text
     assert (tmp_path / "docs" / "media" / "results" / "fig5_6.png").stat().st_size > 0
+
+
+def test_report_reads_figure_6_1_from_the_topology_sweeps_lanes_and_ch6_walkers_smp(tmp_path):
+    """Figure 6.1's table: NerveNet's graphs from the sweep job's topology-<name> lanes, SMP's
+    morphology graph from ch6-walker's SMP job, its star from a job of its own."""
+    results = tmp_path / "results"
+    rows = lambda r: [(s, r, 0.01) for s in range(100, 1100, 100)]  # noqa: E731
+    sweep = results / "ch6-topology" / "nervenet-line-full"
+    _job(sweep / "topology-line", "partial", [rows(30.0), rows(50.0)])
+    _job(sweep / "topology-full", "partial", [rows(-5.0), rows(-15.0)])
+    (sweep / "meta.json").write_text((sweep / "topology-line" / "meta.json").read_text())
+    _job(results / "ch6-walker" / "smp", "finished", [rows(200.0)])
+    _job(results / "ch6-topology" / "smp-star", "finished", [rows(100.0)])
+    text = report.report(results, tmp_path / "docs" / "results.md")
+    assert "| ch6-topology/nervenet-line-full | partial | 1,000 of 1,000 | 2 x 2 topologies |" in text
+    table = text.split("### Topology ablation (figure 6.1)")[1].split("![")[0]
+    for row in ("| smp-morphology | 200 |", "| smp-star | 100 |", "| nervenet-full | -10 (5) *partial* |"):
+        assert row in table
+    assert "| nervenet-line | 40 (10) *partial* |" in table and "nervenet-line-full" not in table
+    assert (tmp_path / "docs" / "media" / "results" / "fig6_1_nervenet.png").stat().st_size > 0
 
 
 def test_report_compares_the_cpu_frozen_set_runs(tmp_path):
