@@ -26,6 +26,7 @@ import sys
 import threading
 import time
 import warnings
+from typing import NamedTuple
 
 import jax  # noqa: E402
 import numpy as np  # noqa: E402
@@ -35,7 +36,7 @@ from amorph import checkpoint  # noqa: E402
 from amorph import config as config_lib
 from amorph.algos.ppo import PPO  # noqa: E402
 from amorph.algos.td3 import TD3  # noqa: E402
-from amorph.logging import RunLogger, line  # noqa: E402
+from amorph.logging import RunLogger, line, merged  # noqa: E402
 from amorph.models import make_policy, sweep_spec  # noqa: E402
 from amorph.parallel import DEVICE_AXIS, Lifted, free_bytes, settled  # noqa: E402
 
@@ -186,10 +187,14 @@ def run(
     resume: bool,
     max_updates: int | None = None,
     stop_at_steps: int | None = None,
+    log_every: int = 1,
 ):
     """Train until the run's total_steps, or sooner: after `max_updates` more updates, or at the
     first update that brings the run (counted from its start, across resumes) to `stop_at_steps`
-    env steps. Returns the state (with leading [devices, seeds] axes where there are several)."""
+    env steps; log once per `log_every` updates (and at each checkpoint). Returns the state (with
+    leading [devices, seeds] axes where there are several)."""
+    if log_every < 1:
+        raise ValueError(f"--log-every must be >= 1, got {log_every}")
     if max_updates is not None and max_updates < 0:
         raise ValueError(f"--max-updates must be >= 0, got {max_updates}")
     if stop_at_steps is not None and stop_at_steps < 1:
@@ -239,9 +244,8 @@ def run(
         flush=True,
     )
     names = [d.parent.name if sets else "" for d in dirs]  # a sweep's lanes: RUN/<variant>/seed_<n>
-    state = _train(
-        runner, update, state, loggers, managers, dirs, config.checkpoint_every, max_updates, stop_at_steps, names
-    )
+    when = _When(config.checkpoint_every, max_updates, stop_at_steps, log_every)
+    state = _train(runner, update, state, loggers, managers, dirs, names, when)
     curves = [str(logger.plot()) for logger in loggers]
     newest = pathlib.Path(dirs[0]) / "checkpoints" / str(managers[0].latest_step())  # as the run folder was given
     print(f"learning curve: {', '.join(curves)}; checkpoint: {newest}")
@@ -257,14 +261,43 @@ def _save(runner, managers, dirs, state) -> None:
         checkpoint.save_portable(d, n, part)
 
 
-def _train(runner, update, state, loggers, managers, dirs, every, max_updates, stop_at, names):
-    """The update loop: log every update; checkpoint every `every` updates, at the end, and when
-    asked to stop (SIGTERM, Ctrl-C, `max_updates` done here, `stop_at` env steps reached). With
-    several lanes it shows the mean over each group of lanes of one name (a sweep's variant)."""
+class _When(NamedTuple):
+    every: int  # updates between checkpoints
+    max_updates: int | None  # updates in this process
+    stop_at: int | None  # env steps of the run
+    log_every: int  # updates per logged row
+
+
+def _train(runner, update, state, loggers, managers, dirs, names, when: _When):
+    """The update loop: log every `log_every` updates (a row over those updates) and before each
+    checkpoint; checkpoint every `every` updates, at the end, and when asked to stop (SIGTERM,
+    Ctrl-C, `max_updates` done here, `stop_at` env steps reached). With several lanes it shows the
+    mean over each group of lanes of one name (a sweep's variant)."""
+    every, max_updates, stop_at, log_every = when
     learner = runner.learner
     groups = {name: [i for i, n in enumerate(names) if n == name] for name in dict.fromkeys(names)}
     done_here = 0
+    window = []  # the metrics of the updates not yet logged
     stop = _StopRequest()
+
+    def flush():
+        if not window:
+            return
+        n, steps = _updates(state), _first(state.env_steps)
+        row_metrics = merged(window)
+        window.clear()
+        rows = [
+            logger.log(n, steps, runner.seed_slice(row_metrics, i, device_axis=False))
+            for i, logger in enumerate(loggers)
+        ]
+        for name, lanes in groups.items() if len(rows) > 1 else ():
+            with warnings.catch_warnings():  # a column no seed has yet (no finished episode) stays nan
+                warnings.simplefilter("ignore", RuntimeWarning)
+                mean = {k: float(np.nanmean([rows[i][k] for i in lanes])) for k in rows[0]}
+            mean.update(update=n, env_steps=steps)
+            shown = f"  (mean of {len(lanes)} seeds{', ' if name else ''}{name})"
+            print(line(mean, learner.SHOWN, shown), flush=True)
+
     try:
         while _updates(state) < learner.num_updates and (max_updates is None or done_here < max_updates):
             if stop.requested:
@@ -280,21 +313,12 @@ def _train(runner, update, state, loggers, managers, dirs, every, max_updates, s
             state, metrics = settled(update(state))
             done_here += 1
             n = _updates(state)
-            metrics = jax.device_get(metrics)
-            steps = _first(state.env_steps)
-            rows = [
-                logger.log(n, steps, runner.seed_slice(metrics, i, device_axis=False))
-                for i, logger in enumerate(loggers)
-            ]
-            for name, lanes in groups.items() if len(rows) > 1 else ():
-                with warnings.catch_warnings():  # a column no seed has yet (no finished episode) stays nan
-                    warnings.simplefilter("ignore", RuntimeWarning)
-                    mean = {k: float(np.nanmean([rows[i][k] for i in lanes])) for k in rows[0]}
-                mean.update(update=n, env_steps=steps)
-                shown = f"  (mean of {len(lanes)} seeds{', ' if name else ''}{name})"
-                print(line(mean, learner.SHOWN, shown), flush=True)
+            window.append(jax.device_get(metrics))
+            if n % log_every == 0 or n % every == 0 or n == learner.num_updates:
+                flush()
             if n % every == 0 or n == learner.num_updates:
                 _save(runner, managers, dirs, state)
+        flush()
         if _updates(state) != managers[0].latest_step():  # stopped between checkpoints
             _save(runner, managers, dirs, state)
     finally:
@@ -364,14 +388,21 @@ def main(argv=None) -> None:
                 raise ValueError(
                     f"--resume continues {args.resume} with the config it started with ({args.resume}/config.json), "
                     f"which {', '.join(changed)} would change; leave them out "
-                    "(--max-updates and --stop-at-steps may stay)"
+                    "(--max-updates, --stop-at-steps and --log-every may stay)"
                 )
             run_dir = pathlib.Path(args.resume)
             config = checkpoint.read_config(run_dir)
         else:
             config = config_lib.from_args(args)
             run_dir = pathlib.Path(args.run_dir or f"runs/{args.preset}-{config.seed}")
-        run(config, run_dir, resume=bool(args.resume), max_updates=args.max_updates, stop_at_steps=args.stop_at_steps)
+        run(
+            config,
+            run_dir,
+            resume=bool(args.resume),
+            max_updates=args.max_updates,
+            stop_at_steps=args.stop_at_steps,
+            log_every=args.log_every,
+        )
     except (ValueError, FileNotFoundError) as err:
         sys.exit(f"error: {err}")
 

@@ -220,6 +220,14 @@ def parser(description: str) -> argparse.ArgumentParser:
         metavar="N",
         help="stop (with a checkpoint) once the run has taken N env steps in all, counted across resumes",
     )
+    p.add_argument(
+        "--log-every",
+        type=int,
+        default=1,
+        metavar="N",
+        help="one progress line, CSV row and TensorBoard point per N updates, each over those updates "
+        "(for runs of tens of thousands of updates; a checkpoint also ends a row)",
+    )
     for flag, kind, note in flags(Config):
         default = PRESETS["default"]
         for part in flag.split("."):

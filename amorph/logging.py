@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import pathlib
 import time
+import warnings
 
 import numpy as np
 
@@ -114,6 +115,29 @@ class RunLogger:
         return out
 
 
+EPISODE_MEANS = ("episode_return", "episode_length")  # means over the episodes that ended: weighted by "episodes"
+
+
+def merged(window: list[dict]) -> dict:
+    """The metrics of several updates (dicts of arrays, as `update` returns them) as one row's: the
+    episodes that ended summed, their mean return and length over all of them, every other metric
+    the mean over the updates that have it (a TD3 update without gradient steps logs nan losses)."""
+    if len(window) == 1:
+        return window[0]
+    counts = [np.asarray(m["episodes"], np.float64) for m in window]
+    total = sum(counts)
+    out = {"episodes": total}
+    for key in window[0]:
+        values = [np.asarray(m[key], np.float64) for m in window]
+        if key in EPISODE_MEANS:
+            out[key] = sum(v * c for v, c in zip(values, counts, strict=True)) / np.maximum(total, 1.0)
+        elif key != "episodes":
+            with warnings.catch_warnings():  # an all-nan loss (no gradient step in the window) stays nan
+                warnings.simplefilter("ignore", RuntimeWarning)
+                out[key] = np.nanmean(np.stack(values), axis=0)
+    return out
+
+
 def seed_progress(run_dir: pathlib.Path) -> list[pathlib.Path]:
     """Each lane's progress.csv as train.py writes it: RUN/seed_<n>/ for several seeds,
     RUN/<variant>/seed_<n>/ in a sweep (frozen-<groups>, topology-<name>), RUN itself for one seed."""
@@ -123,16 +147,17 @@ def seed_progress(run_dir: pathlib.Path) -> list[pathlib.Path]:
 
 def update_seconds(csv_path: pathlib.Path) -> list[tuple[int, int, float]]:
     """(update, env steps, seconds) of each timed update in a progress.csv: the env steps since
-    the row before over the row's rate. A row of rate 0 (the first update of a process, untimed)
-    is left out."""
+    the row before over the row's rate, per update where a row covers several (--log-every). A
+    row of rate 0 (the first of a process, untimed) is left out."""
     with pathlib.Path(csv_path).open(newline="") as f:
         rows = list(csv.DictReader(f))
-    timed, prev = [], 0
+    timed, prev, prev_update = [], 0, 0
     for row in rows:
-        steps, rate = int(float(row["env_steps"])), float(row["steps_per_s"])
+        update, steps, rate = int(float(row["update"])), int(float(row["env_steps"])), float(row["steps_per_s"])
         if rate > 0:
-            timed.append((int(float(row["update"])), steps - prev, (steps - prev) / rate))
-        prev = steps
+            each = max(1, update - prev_update)
+            timed.append((update, (steps - prev) // each, (steps - prev) / rate / each))
+        prev, prev_update = steps, update
     return timed
 
 

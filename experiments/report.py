@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import copy
+import gzip
 import json
 import pathlib
 import shlex
@@ -53,8 +54,19 @@ def _mean_and_se(per_seed) -> tuple[float, float]:
 
 
 def _columns(path: pathlib.Path) -> list[str]:
-    with path.open() as f:
+    with gzip.open(path, "rt") if path.suffix == ".gz" else path.open() as f:
         return f.readline().strip().split(",")
+
+
+def seed_csvs(folder: pathlib.Path, pattern: str) -> list[pathlib.Path]:
+    """A job's per-seed CSVs matching `pattern` (seed_*, */seed_*): run.py's gzip-compressed copies,
+    or where there are none, plain ones."""
+    return sorted(folder.glob(pattern + ".csv.gz")) or sorted(folder.glob(pattern + ".csv"))
+
+
+def seed_number(csv: pathlib.Path) -> str:
+    """n of seed_<n>.csv or seed_<n>.csv.gz."""
+    return csv.name.split(".")[0].removeprefix("seed_")
 
 
 class Job:
@@ -63,7 +75,7 @@ class Job:
     def __init__(self, folder: pathlib.Path):
         self.folder = folder
         self.meta = json.loads((folder / "meta.json").read_text())
-        self.csvs = sorted(folder.glob("seed_*.csv")) or sorted(folder.glob("*-*/seed_*.csv"))
+        self.csvs = seed_csvs(folder, "seed_*") or seed_csvs(folder, "*-*/seed_*")
 
     def lanes(self) -> dict[str, Job]:
         """A sweep's variants, each as a job of its seeds (by folder: frozen-<groups>,
@@ -681,7 +693,7 @@ def with_later_seeds(jobs: dict[str, Job], results: pathlib.Path, experiment: st
         if more.meta["env_steps"] >= jobs[name].meta["env_steps"]:
             jobs[name] = jobs[name].with_seeds_of(more)
         else:
-            seeds = " and ".join(c.stem.removeprefix("seed_") for c in more.csvs)
+            seeds = " and ".join(seed_number(c) for c in more.csvs)
             running[name] = f"seeds {seeds} of {name} at {more.meta['env_steps']:,} of {more.meta['planned_steps']:,}"
     return running
 

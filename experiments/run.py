@@ -12,16 +12,17 @@
 A job is one train.py run (three seeds vmapped in one jit) and the eval.py tables that belong to
 it, run right after training on the same machine (checkpoints of thousands of environments stay in
 experiments/runs/, which git ignores). Raw results land in experiments/results/EXP/JOB/: progress
-CSVs per seed, eval.json files and meta.json (command, card, date, wall time, steps and whether the
-run reached its planned steps). A job that already finished is skipped; one that ran out of the
-budget keeps what it logged and is marked partial, so every session adds results; one whose budget
-leaves no room for a start-up before its stop signal is not started at all. A partial job
-whose run folder is still there (a later call on the same machine) resumes from its last checkpoint
-(a TD3 job's every CHECKPOINT_EVERY updates, a PPO job's every PPO_CHECKPOINT_STEPS env steps, and
-when stopped); its wall time adds up over the calls. The run folder holds the job's own record
-(JOB_RECORD, its log), of which results/ gets copies, so a working tree that brings older copies of
-results/ (a device call re-sends the checkout) changes nothing. To go on on another machine,
-`--pack runs.tgz` writes the run folders without their checkpoints (logs, records and the newest
+CSVs per seed and the job's train.log, gzip-compressed (seed_<n>.csv.gz, train.log.gz), eval.json
+files and meta.json (command, card, date, wall time, steps and whether the run reached its planned
+steps). A job that already finished is skipped; one that ran out of the budget keeps what it
+logged and is marked partial, so every session adds results; one whose budget leaves no room for a
+start-up before its stop signal is not started at all. A partial job whose run folder is still
+there (a later call on the same machine) resumes from its last checkpoint (a TD3 job's every
+CHECKPOINT_EVERY updates, a PPO job's every PPO_CHECKPOINT_STEPS env steps, and when stopped); its
+wall time adds up over the calls. The run folder holds the job's own record (JOB_RECORD, its log),
+of which results/ gets copies, so a working tree that brings older copies of results/ (a device
+call re-sends the checkout) changes nothing. To go on on another machine, `--pack runs.tgz` writes
+the run folders without their checkpoints and TensorBoard events (logs, records and the newest
 portable export of each seed, TD3's made lean); unpacked into experiments/runs/ there, a partial
 job continues from its export with fresh environments (PPO exactly; TD3 from its parameters, with
 fresh targets and optimiser and an empty replay buffer), which its record lists call by call.
@@ -36,6 +37,7 @@ import argparse
 import concurrent.futures
 import dataclasses
 import datetime
+import gzip
 import io
 import json
 import os
@@ -94,6 +96,7 @@ class Job:
     checkpoint_every: int = CHECKPOINT_EVERY  # updates
     seeds: int = SEEDS
     first_seed: int = 0  # train.py --seed: seeds first_seed, first_seed + 1, ... (more seeds of a job run before)
+    log_every: int = 1  # train.py --log-every: updates per progress row (on its resumes too)
 
 
 def _centipede(
@@ -203,6 +206,8 @@ EXPERIMENTS: dict[str, tuple[Job, ...]] = {
         dataclasses.replace(
             _FROZEN_BASE,
             name="centipede_6-frozen-sets",
+            # 39,062 updates a lane: a row each would make 15 CSVs of 9 MB, more than a call carries
+            log_every=10,
             args=_FROZEN_BASE.args + ("--policy.frozen_sweep", ",".join(map(_sweep_entry, FROZEN.values()))),
         ),
     ),
@@ -267,6 +272,8 @@ def command(job: Job, run_dir: pathlib.Path, total_steps: int, scale: str) -> li
     cmd = [sys.executable, "train.py", *job.args, "--seeds", str(job.seeds), "--total_steps", str(total_steps)]
     if job.first_seed:
         cmd += ["--seed", str(job.first_seed)]
+    if job.log_every > 1:
+        cmd += ["--log-every", str(job.log_every)]
     if scale == "smoke":
         cmd += list(_SMOKE[job.algo][0])
     return cmd + ["--checkpoint_every", str(job.checkpoint_every), "--run-dir", str(run_dir)]
@@ -303,6 +310,14 @@ CHECKPOINT_S = 30.0  # allowed for writing the checkpoint after the last update
 # on an H100 and an H200, from a checkpoint or an export) and the start of its first update. A
 # budget that leaves less would stop train.py before it trains at all, and only add an empty call.
 START_UP_S = 120.0
+
+
+def gzipped(src: pathlib.Path, target: pathlib.Path) -> None:
+    """`src` gzip-compressed into `target`, the same bytes for the same text (no time stamp in
+    the header). results/ keeps its logs so: it is committed, and a device call carries the whole
+    checkout, 64 MiB in all (an hour of figure 5.6's sweep logs 15 CSVs and a train.log)."""
+    with src.open("rb") as f, target.open("wb") as out, gzip.GzipFile(fileobj=out, mode="wb", mtime=0) as z:
+        shutil.copyfileobj(f, z)
 
 
 def _seed_name(csv: pathlib.Path, run_dir: pathlib.Path, job: Job) -> str:
@@ -438,6 +453,8 @@ def run_job(exp: str, job: Job, args) -> dict | None:
     trains = not (resumed and _at_its_end(before, run_dir, steps))
     if resumed:
         cmd = [sys.executable, "train.py", "--resume", str(run_dir.relative_to(ROOT))]
+        if job.log_every > 1:
+            cmd += ["--log-every", str(job.log_every)]
         resumes = [*before.get("resumes", []), *([_resume_kind(run_dir)] if trains else [])]
         calls = before.get("calls", [])
     else:
@@ -485,10 +502,10 @@ def run_job(exp: str, job: Job, args) -> dict | None:
     record.write_text(json.dumps(meta, indent=2) + "\n")
     results.mkdir(parents=True, exist_ok=True)
     for csv in seeds:
-        target = results / f"{_seed_name(csv, run_dir, job)}.csv"
+        target = results / f"{_seed_name(csv, run_dir, job)}.csv.gz"
         target.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copy(csv, target)
-    shutil.copy(run_dir / "train.log", results / "train.log")
+        gzipped(csv, target)
+    gzipped(run_dir / "train.log", results / "train.log.gz")
     shutil.copy(record, results / "meta.json")
     total = meta["train_wall_s"]
     print(f"[{exp}/{job.name}] {meta['status']}: {done:,} env steps per seed in {total:.0f} s", flush=True)
@@ -607,10 +624,16 @@ def _is_td3(seed_dir: pathlib.Path) -> bool:
     return False
 
 
+# What a pack leaves out of each run folder: the checkpoints (too large to move), and the TensorBoard
+# events and learning_curve.png, which the machine that trained keeps; progress.csv, packed and copied
+# to results/, holds every scalar of both. (A sweep's 15 lanes wrote 6.8 MB of events in 532 updates.)
+LEFT_BEHIND = {"checkpoints", "tensorboard"}
+
+
 def pack(out: pathlib.Path, scale: str, runs: pathlib.Path = ROOT / "experiments/runs", only=None) -> None:
-    """experiments/runs/SCALE (the jobs named in `only`, or all) as a .tgz without the checkpoint
-    folders and with the newest portable export of each seed only, TD3's made lean (an Amorpheus
-    export takes 19 MB a seed, a lean one 4.8 MB)."""
+    """experiments/runs/SCALE (the jobs named in `only`, or all) as a .tgz without LEFT_BEHIND and
+    with the newest portable export of each seed only, TD3's made lean (an Amorpheus export takes
+    19 MB a seed, a lean one 4.8 MB)."""
     if not (runs / scale).is_dir():
         print(f"{runs / scale}: no run folders to pack", flush=True)
         return
@@ -619,7 +642,9 @@ def pack(out: pathlib.Path, scale: str, runs: pathlib.Path = ROOT / "experiments
     with tarfile.open(out, "w:gz") as tar:
         for path in sorted(p for p in (runs / scale).rglob("*") if p.is_file()):
             rel = path.relative_to(runs)  # SCALE/EXP/JOB/...
-            if "checkpoints" in rel.parts or (only is not None and rel.parts[2] not in only):
+            if LEFT_BEHIND & set(rel.parts) or path.name == "learning_curve.png":
+                continue
+            if only is not None and rel.parts[2] not in only:
                 continue
             if path.parent.name != "portable":
                 tar.add(path, arcname=str(rel))

@@ -2,6 +2,7 @@
 
 import argparse
 import dataclasses
+import gzip
 import json
 import pathlib
 import shlex
@@ -108,7 +109,9 @@ def test_chapter5_jobs_take_the_thesis_batch_of_each_policy_and_size(capsys):
     assert train_all[train_all.index("--policy.frozen") + 1] == ""
     # the GPU job trains figure 5.6's five sets side by side, as the five jobs would one by one
     (sweep,) = run.EXPERIMENTS["ch5-frozen"]
-    swept = config_lib.from_args(config_lib.parser("x").parse_args(run.command(sweep, "d", 1000, "full")[2:]))
+    planned = run.command(sweep, "d", 1000, "full")
+    assert planned[planned.index("--log-every") + 1] == "10"  # a row per 10 of its 39,062 updates
+    swept = config_lib.from_args(config_lib.parser("x").parse_args(planned[2:]))
     alone = [
         config_lib.from_args(config_lib.parser("x").parse_args(run.command(j, "d", 1000, "full")[2:]))
         for j in run.FROZEN_JOBS
@@ -472,7 +475,8 @@ def test_pack_leaves_the_checkpoints_behind(tmp_path):
     import tarfile  # noqa: PLC0415
 
     job = tmp_path / "runs/full/ch5-scaling/snowflake-c6/seed_0"
-    for rel in ("checkpoints/20/state", "portable/20.msgpack", "portable/3.msgpack", "progress.csv"):
+    left = ("checkpoints/20/state", "portable/3.msgpack", "tensorboard/events.out.tfevents.1", "learning_curve.png")
+    for rel in (*left, "portable/20.msgpack", "progress.csv"):
         (job / rel).parent.mkdir(parents=True, exist_ok=True)
         (job / rel).write_text("x")
     td3 = tmp_path / "runs/full/ch6-walker/amorpheus"  # TD3's export goes lean: no optimiser, no targets
@@ -487,7 +491,7 @@ def test_pack_leaves_the_checkpoints_behind(tmp_path):
         lean = serialization.msgpack_restore(lean)
     assert "full/ch5-scaling/snowflake-c6/seed_0/portable/20.msgpack" in names
     assert "full/ch5-scaling/snowflake-c6/seed_0/progress.csv" in names
-    assert not [n for n in names if "checkpoints" in n or "3.msgpack" in n]  # older exports stay too
+    assert not [n for n in names if any(n.endswith(rel) for rel in left)]  # older exports stay too
     assert sorted(lean) == ["params", "update"] and lean["update"] == 4
     np.testing.assert_array_equal(lean["params"]["w"], np.ones(3))
     run.pack(tmp_path / "some.tgz", "full", runs=tmp_path / "runs", only=["amorpheus"])
@@ -642,12 +646,12 @@ def test_a_job_keeps_its_record_in_its_run_folder_across_calls(tmp_path, monkeyp
     first = run.run_job("ch5-scaling", job, args)
     results = run.results_dir("ch5-scaling", job, "full")
     (results / "meta.json").write_text(json.dumps({**first, "status": "finished", "train_wall_s": 999.0}))
-    (results / "train.log").write_text("an older run's log\n")  # what a re-sent checkout holds
+    (results / "train.log.gz").write_bytes(gzip.compress(b"an older run's log\n"))  # what a re-sent checkout holds
     second = run.run_job("ch5-scaling", job, args)
     assert "--run-dir" in calls[0] and "--resume" in calls[1]
     assert second["resumes"] == ["checkpoint"] and [c["env_steps"] for c in second["calls"]] == [300, 600]
     assert second["train_wall_s"] == pytest.approx(sum(c["wall_s"] for c in second["calls"]))
-    assert (results / "train.log").read_text() == "call 1\ncall 2\n"
+    assert gzip.decompress((results / "train.log.gz").read_bytes()) == b"call 1\ncall 2\n"
     assert json.loads((results / "meta.json").read_text()) == second and second["device"] == "card"
 
 
@@ -666,7 +670,10 @@ def test_a_one_seed_job_is_recorded_from_the_run_folders_own_progress(tmp_path, 
     meta = run.run_job("cpu-topology-walker", job, args)
     assert meta["env_steps"] == 800 and meta["status"] == "finished"
     results = run.results_dir("cpu-topology-walker", job, "full")
-    assert (results / "seed_0.csv").read_text().endswith("2,800,40\n")
+    copy = (results / "seed_0.csv.gz").read_bytes()
+    assert gzip.decompress(copy).endswith(b"2,800,40\n") and copy[4:8] == bytes(
+        4
+    )  # no time stamp: same text, same bytes
     assert report.Job(results).final("steps_per_s")[0] == 40.0  # the last 10%: the update at 800
 
 
@@ -772,7 +779,8 @@ def test_a_job_stopped_after_its_last_update_goes_straight_to_its_tables(tmp_pat
     meta = run.run_job(exp, job, _run_args(1100))
     assert (meta["status"], meta["train_exit"], meta["env_steps"]) == ("finished", 0, 1000)
     assert meta["calls"] == [call] and meta["resumes"] == ["checkpoint"] and meta["train_wall_s"] == 400.0
-    assert len(tables) == 1 and (run.results_dir(exp, job, "full") / "train.log").read_text() == "update 2\n"
+    log = run.results_dir(exp, job, "full") / "train.log.gz"
+    assert len(tables) == 1 and gzip.decompress(log.read_bytes()) == b"update 2\n"
     assert json.loads((run.results_dir(exp, job, "full") / "meta.json").read_text()) == meta
 
     (run_dir / run.JOB_RECORD).write_text(json.dumps(record))

@@ -20,6 +20,7 @@ from flax import serialization
 import amorph.xla_flags
 import train
 from amorph import checkpoint
+from amorph import logging as logging_lib
 from amorph.algos.common import episode_metrics
 from amorph.algos.ppo import PPOConfig, clipped_surrogate, compute_gae, flattened, gaussian_kl, gaussian_logp
 from amorph.config import Config, flags, from_args, parser
@@ -303,6 +304,41 @@ def test_a_topology_sweep_runs_its_graphs_side_by_side_as_runs_of_their_own(tmp_
     ]:
         with pytest.raises(ValueError, match=match):
             PolicyConfig(**bad)
+
+
+def test_log_every_writes_one_row_over_several_updates(tmp_path):
+    """--log-every 2: one CSV row for updates 1-2 whose episodes are both updates' and whose means
+    are over those episodes (returns) and updates (losses), as the per-update rows give them by hand."""
+    config = dataclasses.replace(TINY, checkpoint_every=2, episode_length=5)  # episodes end in both updates
+    train.run(config, tmp_path / "each", resume=False)
+    train.run(config, tmp_path / "pairs", resume=False, log_every=2)
+    read = lambda name: list(csv.DictReader((tmp_path / name / "progress.csv").open()))  # noqa: E731
+    each, (pair,) = read("each"), read("pairs")
+    assert [int(r["update"]) for r in each] == [1, 2] and int(pair["update"]) == 2
+    counts = [float(r["episodes"]) for r in each]
+    assert float(pair["episodes"]) == sum(counts) > 0
+    seen = [(float(r["mean_return"]), c) for r, c in zip(each, counts, strict=True) if c > 0]
+    np.testing.assert_allclose(float(pair["mean_return"]), sum(x * c for x, c in seen) / sum(c for _, c in seen))
+    for key in ("policy_loss", "policy_kl", "step_reward"):
+        np.testing.assert_allclose(float(pair[key]), np.mean([float(r[key]) for r in each]), rtol=1e-6)
+    with pytest.raises(ValueError, match="--log-every must be >= 1"):
+        train.run(config, tmp_path / "bad", resume=False, log_every=0)
+
+
+def test_merged_metrics_by_hand():
+    """Two updates' metrics over two morphologies: episodes summed, returns weighted by them (a
+    morphology with none in one update takes the other's), losses averaged, nan losses skipped."""
+    first = {"episodes": np.array([1.0, 0.0]), "episode_return": np.array([10.0, 0.0]), "critic_loss": np.nan}
+    second = {"episodes": np.array([3.0, 2.0]), "episode_return": np.array([2.0, 5.0]), "critic_loss": 4.0}
+    for m, length in ((first, [1.0, 0.0]), (second, [3.0, 6.0])):
+        m.update(episode_length=np.array(length), step_reward=np.array([1.0, -1.0]) * m["episodes"].sum())
+    out = logging_lib.merged([first, second])
+    np.testing.assert_array_equal(out["episodes"], [4.0, 2.0])
+    np.testing.assert_allclose(out["episode_return"], [(10 + 3 * 2) / 4, 5.0])
+    np.testing.assert_allclose(out["episode_length"], [(1 + 9) / 4, 6.0])
+    np.testing.assert_allclose(out["step_reward"], [3.0, -3.0])
+    assert out["critic_loss"] == 4.0
+    assert logging_lib.merged([first]) is first
 
 
 def test_fresh_restored_and_updated_states_share_one_compiled_update(tmp_path):
