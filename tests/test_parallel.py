@@ -109,7 +109,11 @@ def _bandit_graphs(kind: str, topology: str = "morphology", sweep=(), td3: bool 
 
 @pytest.mark.parametrize(
     "kind, sweep, td3",
-    [("nervenet", ("morphology", "star"), False), ("transformer", ("none", "line"), True)],
+    [
+        ("nervenet", ("morphology", "star"), False),
+        ("transformer", ("none", "line"), True),
+        ("smp", ("star", "line"), True),  # the star's lane passes messages as deep as the line's tree
+    ],
 )
 def test_a_topology_sweep_trains_each_lane_as_that_graph_alone(kind, sweep, td3):
     """Lanes of one jit that differ only in their graph (figure 6.1's jobs side by side) take the
