@@ -255,10 +255,13 @@ def _axes():
 def _save(fig, ax, title: str, xlabel: str, ylabel: str, path: pathlib.Path):
     """Labels, grid and legend on `ax`, then `fig` written to `path` and closed."""
     import matplotlib.pyplot as plt  # noqa: PLC0415
+    from matplotlib.ticker import EngFormatter  # noqa: PLC0415
 
     ax.set_title(title)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
+    if xlabel == "environment steps":
+        ax.xaxis.set_major_formatter(EngFormatter(sep=""))  # 200k, 1M: six-digit ticks run together
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
     fig.tight_layout()
@@ -417,6 +420,29 @@ def chapter5(jobs: dict[str, Job], figures: pathlib.Path, rel: str) -> list[str]
     return lines + [""]
 
 
+def _frozen_ordering(sets: dict[str, Job]) -> list[str]:
+    """Figure 5.6's claim beside the order the sets' final returns are in here."""
+    finals = {name: job.final("mean_return")[0] for name, job in sets.items()}
+    ranked = sorted((n for n in finals if np.isfinite(finals[n])), key=lambda n: -finals[n])
+    thesis = (
+        "Thesis (figure 5.6, centipede_6 after 1e7 steps): training only the updater, Snowflake's set, is "
+        "the most effective, and every set beats training the whole GNN."
+    )
+    if len(ranked) < 2:
+        return [thesis]
+    job = next(iter(sets.values()))
+    when = f"at {job.meta['env_steps']:,} of {job.meta['planned_steps']:,} env steps per seed" + (
+        " (*partial*)" if job.partial else ""
+    )
+    agree = []
+    if "train-updater" in ranked:
+        agree.append(f"train-updater ranks {ranked.index('train-updater') + 1} of {len(ranked)}")
+    if "train-all" in ranked:
+        lowest = ranked[-1] == "train-all"
+        agree.append("train-all is the lowest" if lowest else f"train-all ranks {ranked.index('train-all') + 1}")
+    return [thesis, f"Here, {when}, best to worst: {' > '.join(ranked)}; {', '.join(agree)}."]
+
+
 def frozen(jobs: dict[str, Job], figures: pathlib.Path, rel: str) -> list[str]:
     """Figure 5.6 from the sweep job's lanes, named by the group each trains (train-updater, ...)."""
     lines = ["### Frozen-set ablation on centipede_6 (figure 5.6)", ""]
@@ -427,12 +453,14 @@ def frozen(jobs: dict[str, Job], figures: pathlib.Path, rel: str) -> list[str]:
     lines += ["| trained group (the rest frozen) | final return |", "|---|---|"]
     for name, job in sets.items():
         lines.append(f"| {name} | {_fmt(*job.final('mean_return')[:2], job.partial)} |")
+    lines += ["", *_frozen_ordering(sets)]
     _plot_curves(
         sets,
         "mean_return",
         "centipede_6, frozen sets (fig. 5.6)",
         figures / "fig5_6.png",
         "episode return",
+        SMOOTH,
     )
     return lines + ["", f"![frozen sets]({rel}/fig5_6.png)", ""]
 

@@ -258,6 +258,8 @@ def test_report_reads_figure_5_6_from_the_sweep_jobs_lanes(tmp_path):
     assert "| ch5-frozen/centipede_6-frozen-sets | partial | 1,000 of 1,000 | 2 x 2 frozen sets |" in text
     # in FROZEN's order; each the mean (s.e.) over its two seeds: -5, -15 and 30, 50
     assert "| train-all | -10 (5) *partial* |\n| train-updater | 40 (10) *partial* |" in text
+    ordering = "Here, at 1,000 of 1,000 env steps per seed (*partial*), best to worst: train-updater > train-all"
+    assert ordering + "; train-updater ranks 1 of 2, train-all is the lowest." in text
     assert (tmp_path / "docs" / "media" / "results" / "fig5_6.png").stat().st_size > 0
 
 
