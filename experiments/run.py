@@ -173,9 +173,10 @@ _TOPOLOGY_JOBS = tuple(("smp", t) for t in _SMP_TOPOLOGIES) + tuple(("nervenet",
 # NerveNet's graphs side by side, two per job (3 seeds x 2 topologies in one jit), each topology's
 # seeds in a folder of their own. Two jobs, not one of 12 lanes: a job continues on a fresh machine
 # from its lanes' lean exports, 3.5 MB each for NerveNet's actor and twin critics (1.16 + 2.32 MB
-# of float32 parameters), and a call carries 64 MiB in all, the wheels and the checkout about 36 MB
-# of it. SMP's graphs run as jobs of their own (its star needs 6 children a node, the others 3),
-# and its morphology graph is ch6-walker's SMP job (the same command), which report.py shows here too.
+# of float32 parameters), and a call carries 64 MiB in all: the wheels and the rest of the checkout
+# take 25 MB of it, and ch5-frozen's 15 lanes 26 MB while that job is partial. SMP's graphs run
+# as jobs of their own (its star needs 6 children a node, the others 3), and its morphology graph
+# is ch6-walker's SMP job (the same command), which report.py shows here too.
 def _nervenet_sweep(topologies: tuple[str, ...]) -> Job:
     base = _walker("nervenet")
     name = "nervenet-" + "-".join(topologies)
@@ -206,7 +207,8 @@ EXPERIMENTS: dict[str, tuple[Job, ...]] = {
         dataclasses.replace(
             _FROZEN_BASE,
             name="centipede_6-frozen-sets",
-            # 39,062 updates a lane: a row each would make 15 CSVs of 9 MB, more than a call carries
+            # 39,062 updates a lane: at the 234 bytes a row that its CSVs hold, a row per update
+            # would make 15 CSVs of 9 MB, more than a call can carry beside the rest
             log_every=10,
             args=_FROZEN_BASE.args + ("--policy.frozen_sweep", ",".join(map(_sweep_entry, FROZEN.values()))),
         ),
@@ -268,12 +270,16 @@ CPU_EXPERIMENTS["cpu-batch-c6-seeds"] = tuple(
 ALL_EXPERIMENTS = {**EXPERIMENTS, **CPU_EXPERIMENTS}
 
 
+def _log_flags(job: Job) -> list[str]:
+    """train.py's --log-every for `job`, on its first call and its resumes (it is not in the config)."""
+    return ["--log-every", str(job.log_every)] if job.log_every > 1 else []
+
+
 def command(job: Job, run_dir: pathlib.Path, total_steps: int, scale: str) -> list[str]:
     cmd = [sys.executable, "train.py", *job.args, "--seeds", str(job.seeds), "--total_steps", str(total_steps)]
     if job.first_seed:
         cmd += ["--seed", str(job.first_seed)]
-    if job.log_every > 1:
-        cmd += ["--log-every", str(job.log_every)]
+    cmd += _log_flags(job)
     if scale == "smoke":
         cmd += list(_SMOKE[job.algo][0])
     return cmd + ["--checkpoint_every", str(job.checkpoint_every), "--run-dir", str(run_dir)]
@@ -315,7 +321,7 @@ START_UP_S = 120.0
 def gzipped(src: pathlib.Path, target: pathlib.Path) -> None:
     """`src` gzip-compressed into `target`, the same bytes for the same text (no time stamp in
     the header). results/ keeps its logs so: it is committed, and a device call carries the whole
-    checkout, 64 MiB in all (an hour of figure 5.6's sweep logs 15 CSVs and a train.log)."""
+    checkout in its 64 MiB (figure 5.6's sweep alone keeps 15 CSVs and a train.log there)."""
     with src.open("rb") as f, target.open("wb") as out, gzip.GzipFile(fileobj=out, mode="wb", mtime=0) as z:
         shutil.copyfileobj(f, z)
 
@@ -452,9 +458,7 @@ def run_job(exp: str, job: Job, args) -> dict | None:
         return None
     trains = not (resumed and _at_its_end(before, run_dir, steps))
     if resumed:
-        cmd = [sys.executable, "train.py", "--resume", str(run_dir.relative_to(ROOT))]
-        if job.log_every > 1:
-            cmd += ["--log-every", str(job.log_every)]
+        cmd = [sys.executable, "train.py", "--resume", str(run_dir.relative_to(ROOT)), *_log_flags(job)]
         resumes = [*before.get("resumes", []), *([_resume_kind(run_dir)] if trains else [])]
         calls = before.get("calls", [])
     else:
