@@ -314,9 +314,10 @@ def _train(runner, update, state, loggers, managers, dirs, names, when: _When):
             done_here += 1
             n = _updates(state)
             window.append(jax.device_get(metrics))
-            if n % log_every == 0 or n % every == 0 or n == learner.num_updates:
+            saving = n % every == 0 or n == learner.num_updates
+            if saving or n % log_every == 0:
                 flush()
-            if n % every == 0 or n == learner.num_updates:
+            if saving:
                 _save(runner, managers, dirs, state)
         flush()
         if _updates(state) != managers[0].latest_step():  # stopped between checkpoints

@@ -59,11 +59,8 @@ def seed_dirs(config: Config, run_dir: pathlib.Path) -> list[pathlib.Path]:
     run_dir = pathlib.Path(run_dir)
     if config.lanes == 1:
         return [run_dir]
-    names = config.policy.lane_names
-    lanes = [(i, config.lane(i)) for i in range(config.lanes)]
-    if not names:
-        return [run_dir / f"seed_{lane.seed}" for _, lane in lanes]
-    return [run_dir / names[i // config.seeds] / f"seed_{lane.seed}" for i, lane in lanes]
+    names = config.policy.lane_names or ("",)  # no sweep: the seeds' folders sit in the run folder
+    return [run_dir / names[i // config.seeds] / f"seed_{config.lane(i).seed}" for i in range(config.lanes)]
 
 
 def resume_source(dirs: list[pathlib.Path]) -> str | None:

@@ -40,6 +40,11 @@ def _config(job: run.Job) -> config_lib.Config:
     return train.resolve_devices(dataclasses.replace(config, seeds=1))  # seed 0 of each set: lane i is set i
 
 
+def _max_diff(a, b) -> float:
+    """The largest |a - b| over two parameter trees of one structure."""
+    return max(float(np.abs(x - y).max()) for x, y in zip(jax.tree.leaves(a), jax.tree.leaves(b), strict=True))
+
+
 def _trained(config: config_lib.Config, updates: int):
     runner = train.lifted(config)
     state, update = runner.init(), runner.update()
@@ -66,23 +71,12 @@ def main(argv=None) -> int:
         swept = jax.tree.map(np.asarray, runner.seed_slice(state, lane).params["policy"])
         own = jax.tree.map(np.asarray, single.params["policy"])
         scale = max(float(np.abs(x).max()) for x in jax.tree.leaves(own))
-        pairs = zip(jax.tree.leaves(swept), jax.tree.leaves(own), strict=True)
-        diff = max(float(np.abs(a - b).max()) for a, b in pairs)
+        diff = _max_diff(swept, own)
         two_runner, _, two = _trained(dataclasses.replace(own_config, seeds=2), args.updates)
-        paired = jax.tree.map(np.asarray, two_runner.seed_slice(two, 0).params["policy"])
-        vmapped = max(
-            float(np.abs(a - b).max()) for a, b in zip(jax.tree.leaves(paired), jax.tree.leaves(own), strict=True)
-        )
+        vmapped = _max_diff(jax.tree.map(np.asarray, two_runner.seed_slice(two, 0).params["policy"]), own)
         frozen = [g for g in run.FROZEN[name].split(",") if g]
         net, start = swept["params"]["body"]["net"], before["params"]["body"]["net"]
-        moved = max(
-            (
-                float(np.abs(a - b).max())
-                for g in frozen
-                for a, b in zip(jax.tree.leaves(net[g]), jax.tree.leaves(start[g]), strict=True)
-            ),
-            default=0.0,
-        )
+        moved = max((_max_diff(net[g], start[g]) for g in frozen), default=0.0)
         print(
             f"{name}: after {args.updates} updates, lane vs own run: max |diff| {diff:.2e} "
             f"({diff / scale:.1e} of the largest parameter); frozen groups moved by {moved:.1e}; "

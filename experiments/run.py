@@ -628,10 +628,11 @@ def _is_td3(seed_dir: pathlib.Path) -> bool:
     return False
 
 
-# What a pack leaves out of each run folder: the checkpoints (too large to move), and the TensorBoard
-# events and learning_curve.png, which the machine that trained keeps; progress.csv, packed and copied
-# to results/, holds every scalar of both. (A sweep's 15 lanes wrote 6.8 MB of events in 532 updates.)
-LEFT_BEHIND = {"checkpoints", "tensorboard"}
+# What a pack leaves out of each run folder (folders and files by name): the checkpoints (too large
+# to move), and the TensorBoard events and learning_curve.png, which the machine that trained keeps;
+# progress.csv, packed and copied to results/, holds every scalar of both. (A sweep's 15 lanes wrote
+# 6.8 MB of events in 532 updates.)
+LEFT_BEHIND = {"checkpoints", "tensorboard", "learning_curve.png"}
 
 
 def pack(out: pathlib.Path, scale: str, runs: pathlib.Path = ROOT / "experiments/runs", only=None) -> None:
@@ -646,9 +647,7 @@ def pack(out: pathlib.Path, scale: str, runs: pathlib.Path = ROOT / "experiments
     with tarfile.open(out, "w:gz") as tar:
         for path in sorted(p for p in (runs / scale).rglob("*") if p.is_file()):
             rel = path.relative_to(runs)  # SCALE/EXP/JOB/...
-            if LEFT_BEHIND & set(rel.parts) or path.name == "learning_curve.png":
-                continue
-            if only is not None and rel.parts[2] not in only:
+            if LEFT_BEHIND & set(rel.parts) or (only is not None and rel.parts[2] not in only):
                 continue
             if path.parent.name != "portable":
                 tar.add(path, arcname=str(rel))
