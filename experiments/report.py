@@ -482,9 +482,18 @@ def topology_runs(walker: dict[str, Job], topology: dict[str, Job]) -> dict[str,
 def chapter6(walker: dict[str, Job], topology: dict[str, Job], figures: pathlib.Path, rel: str) -> list[str]:
     lines = ["## Chapter 6: Amorpheus", ""]
     if walker:
-        lines += ["| walker++ train (TD3) | training return over the 4 robots, last 10% of the steps |", "|---|---|"]
+        header = "| walker++ train (TD3) | training return over the 4 robots, last 10% of the steps |"
+        # a partial job beside a further one: both again over the steps the shorter has reached
+        common = min(job.meta["env_steps"] for job in walker.values())
+        compare = len(walker) > 1 and any(job.meta["env_steps"] > common for job in walker.values())
+        if compare:
+            header += f" the same, last 10% of the first {common:,} steps per seed |"
+        lines += [header, "|---|---|" + ("---|" if compare else "")]
         for name, job in walker.items():
-            lines.append(f"| {name} | {_fmt(*job.final('mean_return')[:2], job.partial)} |")
+            row = f"| {name} | {_fmt(*job.final('mean_return')[:2], job.partial)} |"
+            if compare:
+                row += f" {_fmt(*job.final('mean_return', upto=common)[:2])} |"
+            lines.append(row)
         _plot_curves(
             walker, "mean_return", "walker++ (figure 6.4)", figures / "fig6_4_walker.png", "mean episode return"
         )
@@ -521,7 +530,7 @@ def chapter6(walker: dict[str, Job], topology: dict[str, Job], figures: pathlib.
                     figures / f"fig6_1_{kind}.png",
                     "mean episode return",
                 )
-                lines.append(f"![{kind}]({rel}/fig6_1_{kind}.png)")
+                lines += ["", f"![{kind}]({rel}/fig6_1_{kind}.png)"]
     else:
         lines.append("Not run yet.")
     return lines + [""]

@@ -280,7 +280,21 @@ def test_report_reads_figure_6_1_from_the_topology_sweeps_lanes_and_ch6_walkers_
     for row in ("| smp-morphology | 200 |", "| smp-star | 100 |", "| nervenet-full | -10 (5) *partial* |"):
         assert row in table
     assert "| nervenet-line | 40 (10) *partial* |" in table and "nervenet-line-full" not in table
+    assert "|\n\n![smp]" in text  # a blank line ends the table before its plot (else a row of it)
     assert (tmp_path / "docs" / "media" / "results" / "fig6_1_nervenet.png").stat().st_size > 0
+
+
+def test_report_compares_the_walker_jobs_where_both_have_been(tmp_path):
+    """Figure 6.4's table beside a partial job: each job's last 10% as it stands, and both again
+    over the last 10% of the steps the shorter has reached."""
+    results = tmp_path / "results"
+    # Amorpheus: return s / 10 at 100..1000 steps; SMP partial at 500 steps with return 100.
+    _job(results / "ch6-walker" / "amorpheus", "finished", [[(s, s / 10, 0.01) for s in range(100, 1100, 100)]])
+    _job(results / "ch6-walker" / "smp", "partial", [[(s, 100.0, 0.01) for s in range(100, 600, 100)]])
+    text = report.report(results, tmp_path / "docs" / "results.md")
+    assert "the same, last 10% of the first 500 steps per seed |" in text
+    # over 450..500 steps Amorpheus has the row at 500 alone: 50; over 900..1000, (90 + 100) / 2 = 95
+    assert "| amorpheus | 95 | 50 |" in text and "| smp | 100 *partial* | 100 |" in text
 
 
 def test_report_compares_the_cpu_frozen_set_runs(tmp_path):
