@@ -843,6 +843,100 @@ def cpu_walker(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[s
     return lines + _compared(jobs, rows, 0, "cpu_walker", "walker_7_main", figures, rel) + _pending(running)
 
 
+# The orderings issue 6 asks about: (claim, left job, metric, relation, right job), each job as
+# (experiment, job name in topology_runs' naming for figure 6.1), relation ">" (left above right)
+# or "≈"; "<" for KL and clipping, where lower is the claim.
+CLAIMS = (
+    (
+        "Snowflake ≈ MLP on centipede_20",
+        ("ch5-scaling", "snowflake-c20"),
+        "mean_return",
+        "≈",
+        ("ch5-scaling", "mlp-c20"),
+    ),
+    ("MLP > NerveNet on centipede_20", ("ch5-scaling", "mlp-c20"), "mean_return", ">", ("ch5-scaling", "nervenet-c20")),
+    (
+        "lower KL with Snowflake (c20)",
+        ("ch5-scaling", "snowflake-c20"),
+        "policy_kl",
+        "<",
+        ("ch5-scaling", "nervenet-c20"),
+    ),
+    (
+        "less clipping with Snowflake (c20)",
+        ("ch5-scaling", "snowflake-c20"),
+        "clip_fraction",
+        "<",
+        ("ch5-scaling", "nervenet-c20"),
+    ),
+    ("star ≈ morphology for SMP", ("ch6-topology", "smp-star"), "mean_return", "≈", ("ch6-topology", "smp-morphology")),
+    (
+        "NerveNet: star ≈ morphology",
+        ("ch6-topology", "nervenet-star"),
+        "mean_return",
+        "≈",
+        ("ch6-topology", "nervenet-morphology"),
+    ),
+    ("Amorpheus > SMP on walker++", ("ch6-walker", "amorpheus"), "mean_return", ">", ("ch6-walker", "smp")),
+)
+
+
+VERDICTS = {  # (what the jobs show) + (what the thesis claims), for `claims`
+    "holds": "holds",
+    "≈": "apart",  # the thesis has ≈
+    "≈>": "not apart",
+    "≈<": "not apart",
+    "<>": "reversed",
+    "><": "reversed",
+}
+
+
+def order(a: tuple[float, float], b: tuple[float, float]) -> str:
+    """'>', '<' or '≈' for two (mean, standard error) pairs: apart where the gap between the means
+    is more than twice the standard error of their difference, sqrt(se_a² + se_b²); '?' where a
+    standard error is unknown (one seed)."""
+    (ma, sa), (mb, sb) = a, b
+    bound = 2 * np.hypot(sa, sb)
+    if not np.isfinite(bound):
+        return "?"
+    return ">" if ma - mb > bound else "<" if mb - ma > bound else "≈"
+
+
+def claims(jobs: dict[str, dict[str, Job]]) -> list[str]:
+    """The thesis's orderings beside what the jobs show, each pair over the last 10% of the steps
+    both have reached, as far as they have run."""
+    runs = {**jobs, "ch6-topology": topology_runs(jobs["ch6-walker"], jobs["ch6-topology"])}
+    lines = [
+        "## The thesis's orderings, as far as the jobs have run",
+        "",
+        "Each pair over the last 10% of the env steps both jobs have reached (mean over seeds, s.e.); two",
+        "numbers are called apart where their gap is more than twice the standard error of the",
+        "difference, else ≈. The reasons for each verdict are in the sections below and the notes.",
+        "",
+        "| thesis | here | steps per seed | verdict |",
+        "|---|---|---|---|",
+    ]
+    for claim, (ea, na), metric, relation, (eb, nb) in CLAIMS:
+        a, b = runs[ea].get(na), runs[eb].get(nb)
+        missing = [f"{e}/{n}" for (e, n), job in (((ea, na), a), ((eb, nb), b)) if job is None]
+        if missing:
+            lines.append(f"| {claim} | — | — | not tested yet: {', '.join(missing)} not run |")
+            continue
+        common = min(a.meta["env_steps"], b.meta["env_steps"])
+        va, vb = (job.final(metric, upto=common)[:2] for job in (a, b))
+        measured = order(va, vb)
+        here = f"{na} {_fmt(*va)} {measured} {nb} {_fmt(*vb)}"
+        if measured == "?":
+            verdict = "cannot tell (one seed)"
+        else:
+            verdict = VERDICTS["holds" if measured == relation else "≈" if relation == "≈" else measured + relation]
+        if a.partial or b.partial:
+            planned = max(a.meta["planned_steps"], b.meta["planned_steps"])
+            verdict += f" so far (*partial*: {common / planned:.0%} of the planned steps)"
+        lines.append(f"| {claim} | {here} | {common:,} | {verdict} |")
+    return lines + [""]
+
+
 def report(results: pathlib.Path, out: pathlib.Path) -> str:
     jobs = load(results)
     figures = out.parent / "media" / "results"
@@ -859,6 +953,7 @@ def report(results: pathlib.Path, out: pathlib.Path) -> str:
         "",
         *_status_table(jobs),
         "",
+        *claims(jobs),
         *chapter5(jobs["ch5-scaling"], figures, rel),
         *minibatch(jobs, figures, rel),
         *cpu_batch(results, figures, rel),

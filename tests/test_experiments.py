@@ -295,6 +295,26 @@ def test_report_compares_the_walker_jobs_where_both_have_been(tmp_path):
     assert "the same, last 10% of the first 500 steps per seed |" in text
     # over 450..500 steps Amorpheus has the row at 500 alone: 50; over 900..1000, (90 + 100) / 2 = 95
     assert "| amorpheus | 95 | 50 |" in text and "| smp | 100 *partial* | 100 |" in text
+    # the orderings table: one seed each, so no standard error and no verdict
+    assert "| Amorpheus > SMP on walker++ | amorpheus 50 ? smp 100 | 500 | cannot tell (one seed) so far" in text
+    assert "| MLP > NerveNet on centipede_20 | — | — | not tested yet: ch5-scaling/mlp-c20, " in text
+
+
+def test_orderings_by_hand(tmp_path):
+    # apart where the gap exceeds 2 x sqrt(se_a² + se_b²): 2 x sqrt(2) = 2.83 here, then 2 x sqrt(10) = 6.32
+    assert report.order((10.0, 1.0), (5.0, 1.0)) == ">" and report.order((5.0, 1.0), (10.0, 1.0)) == "<"
+    assert report.order((10.0, 3.0), (5.0, 1.0)) == "≈" and report.order((1.0, float("nan")), (9.0, 1.0)) == "?"
+    results = tmp_path / "results"
+    rows = lambda *r: [[(s, x, 0.01) for s in range(100, 1100, 100)] for x in r]  # noqa: E731
+    # Amorpheus 20, 22, 24 (mean 22, s.e. 1.15) over SMP 10, 11, 12 (11, 0.58): gap 11 > 2.58
+    _job(results / "ch6-walker" / "amorpheus", "finished", rows(20.0, 22.0, 24.0))
+    _job(results / "ch6-walker" / "smp", "finished", rows(10.0, 11.0, 12.0))
+    # SMP's star 30, 31, 32 against its morphology (ch6-walker's SMP) 10, 11, 12: apart, where the thesis has ≈
+    _job(results / "ch6-topology" / "smp-star", "partial", rows(30.0, 31.0, 32.0), planned_steps=4000)
+    text = report.report(results, tmp_path / "docs" / "results.md")
+    assert "| Amorpheus > SMP on walker++ | amorpheus 22 (1) > smp 11 (1) | 1,000 | holds |" in text
+    verdict = "| smp-star 31 (1) > smp-morphology 11 (1) | 1,000 | apart so far (*partial*: 25% of the planned steps) |"
+    assert verdict in text
 
 
 def test_report_compares_the_cpu_frozen_set_runs(tmp_path):
