@@ -1,4 +1,5 @@
-"""bench/scaling.py's arithmetic by hand (the script itself runs train.py on a GPU host),
+"""bench/scaling.py's and bench/parallel_jobs.py's arithmetic by hand (the scripts themselves run
+train.py on a GPU host),
 bench/actor_saturation.py on an actor of known output, and bench/episode_ends.py's reading of how
 an episode ended."""
 
@@ -9,6 +10,7 @@ import pytest
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent.parent / "bench"))
 
+import parallel_jobs  # noqa: E402
 import scaling  # noqa: E402
 
 
@@ -74,3 +76,39 @@ def test_episode_ends_names_the_rule_that_ended_each_episode():
     why = episode_ends.causes(length, height, angle, 1000, (0.54, 1.74))
     assert why.tolist() == ["cap", "other", "angle-", "low", "high", "other"]
     assert episode_ends.causes(np.array([50]), np.array([0.6]), np.array([0.91]), 1000, (0.54, 1.74)) == "angle+"
+
+
+def test_parallel_jobs_compares_the_jobs_alone_and_together(tmp_path):
+    def line(when, mode, job, update, rate):
+        return f"{when} {mode} {job}: update {update:5d}  steps    409,600   {rate:8d} steps/s  return 1.0"
+
+    log = tmp_path / "parallel.txt"
+    log.write_text(
+        "\n".join(
+            [
+                "0.0 together a: start-up 5 s: environments and model 1 s",
+                line(1.0, "together", "a", 1, 0),  # no rate: left out, and not the start of the window
+                line(2.0, "together", "a", 2, 90),
+                line(3.0, "together", "b", 1, 0),
+                line(4.0, "together", "b", 2, 40),  # the window opens here, when b logs its first rate
+                line(5.0, "together", "a", 3, 60),
+                line(6.0, "together", "b", 3, 50),
+                line(7.0, "together", "a", 4, 80),
+                line(8.0, "together", "b", 4, 45),  # after the window, which closes at a's last line (t = 7)
+                line(9.0, "alone", "a", 2, 100),
+                line(10.0, "alone", "b", 2, 50),
+                line(11.0, "alone", "b", 3, 70),
+            ]
+        )
+        + "\n"
+    )
+    out = parallel_jobs.summary(parallel_jobs.parse(log))
+    # window [4, 7]: a's 60 and 80 (its 90 at t=2 came before b ran), b's 40 and 50 (median 45); alone a 100, b 60
+    assert out["jobs"]["a"] == {"alone": 100, "together": 70, "updates_alone": 1, "updates_together": 2}
+    assert out["jobs"]["b"]["together"] == 45 and out["jobs"]["b"]["alone"] == 60
+    assert out["window_together_s"] == 3.0
+    # one by one 1/100 + 1/60 per step against the slower together, 1/45
+    assert out["device_time_ratio"] == pytest.approx((1 / 100 + 1 / 60) * 45)
+    log.write_text(line(1.0, "together", "a", 2, 90) + "\n")
+    with pytest.raises(SystemExit, match="nothing to compare"):
+        parallel_jobs.summary(parallel_jobs.parse(log))
