@@ -52,8 +52,8 @@ def summary(runs: dict[tuple[str, str], list[tuple[float, int, int]]]) -> dict:
     start = max(rows[0][0] for rows in together.values())  # all past their start-up
     end = min(rows[-1][0] for rows in together.values())  # none stopped yet
     jobs = {}
-    for job in together:
-        side = [rate for when, _, rate in together[job] if start <= when <= end]
+    for job, rows in together.items():
+        side = [rate for when, _, rate in rows if start <= when <= end]
         if not side:
             raise SystemExit(f"{job} logged no update while all the jobs were running: run them longer")
         jobs[job] = {
