@@ -871,7 +871,7 @@ CLAIMS = (
     ),
     ("star ≈ morphology for SMP", ("ch6-topology", "smp-star"), "mean_return", "≈", ("ch6-topology", "smp-morphology")),
     (
-        "NerveNet: star ≈ morphology",
+        "star ≈ morphology for NerveNet",
         ("ch6-topology", "nervenet-star"),
         "mean_return",
         "≈",
@@ -879,16 +879,6 @@ CLAIMS = (
     ),
     ("Amorpheus > SMP on walker++", ("ch6-walker", "amorpheus"), "mean_return", ">", ("ch6-walker", "smp")),
 )
-
-
-VERDICTS = {  # (what the jobs show) + (what the thesis claims), for `claims`
-    "holds": "holds",
-    "≈": "apart",  # the thesis has ≈
-    "≈>": "not apart",
-    "≈<": "not apart",
-    "<>": "reversed",
-    "><": "reversed",
-}
 
 
 def order(a: tuple[float, float], b: tuple[float, float]) -> str:
@@ -929,8 +919,12 @@ def claims(jobs: dict[str, dict[str, Job]]) -> list[str]:
         here = f"{na} {_fmt(*va)} {measured} {nb} {_fmt(*vb)}"
         if measured == "?":
             verdict = "cannot tell (one seed)"
+        elif measured == relation:
+            verdict = "holds"
+        elif relation == "≈":
+            verdict = "apart"
         else:
-            verdict = VERDICTS["holds" if measured == relation else "≈" if relation == "≈" else measured + relation]
+            verdict = "not apart" if measured == "≈" else "reversed"
         if a.partial or b.partial:
             planned = max(a.meta["planned_steps"], b.meta["planned_steps"])
             verdict += f" so far (*partial*: {common / planned:.0%} of the planned steps)"

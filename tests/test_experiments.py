@@ -311,10 +311,19 @@ def test_orderings_by_hand(tmp_path):
     _job(results / "ch6-walker" / "smp", "finished", rows(10.0, 11.0, 12.0))
     # SMP's star 30, 31, 32 against its morphology (ch6-walker's SMP) 10, 11, 12: apart, where the thesis has ≈
     _job(results / "ch6-topology" / "smp-star", "partial", rows(30.0, 31.0, 32.0), planned_steps=4000)
+    # MLP 10, 11, 12 under NerveNet's 20, 22, 24: reversed; Snowflake 11, 12, 13 ≈ the MLP (gap 1 against
+    # 2 x sqrt(1/3 + 1/3) = 1.63); every job's policy_kl is 0.02, so Snowflake's is not below NerveNet's
+    _job(results / "ch5-scaling" / "mlp-c20", "finished", rows(10.0, 11.0, 12.0))
+    _job(results / "ch5-scaling" / "nervenet-c20", "finished", rows(20.0, 22.0, 24.0))
+    _job(results / "ch5-scaling" / "snowflake-c20", "finished", rows(11.0, 12.0, 13.0))
     text = report.report(results, tmp_path / "docs" / "results.md")
     assert "| Amorpheus > SMP on walker++ | amorpheus 22 (1) > smp 11 (1) | 1,000 | holds |" in text
     verdict = "| smp-star 31 (1) > smp-morphology 11 (1) | 1,000 | apart so far (*partial*: 25% of the planned steps) |"
     assert verdict in text
+    assert "| MLP > NerveNet on centipede_20 | mlp-c20 11 (1) < nervenet-c20 22 (1) | 1,000 | reversed |" in text
+    assert "| Snowflake ≈ MLP on centipede_20 | snowflake-c20 12 (1) ≈ mlp-c20 11 (1) | 1,000 | holds |" in text
+    kl = "| lower KL with Snowflake (c20) | snowflake-c20 0.020 (0.000) ≈ nervenet-c20 0.020 (0.000) |"
+    assert kl + " 1,000 | not apart |" in text
 
 
 def test_report_compares_the_cpu_frozen_set_runs(tmp_path):
