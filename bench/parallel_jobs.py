@@ -46,7 +46,7 @@ def parse(path: pathlib.Path) -> dict[tuple[str, str], list[tuple[float, int, in
 def summary(runs: dict[tuple[str, str], list[tuple[float, int, int]]]) -> dict:
     together = {job: rows for (mode, job), rows in runs.items() if mode == "together"}
     alone = {job: rows for (mode, job), rows in runs.items() if mode == "alone"}
-    missing = [job for job, rows in {**together, **alone}.items() if not rows]
+    missing = sorted({job for runs_of in (together, alone) for job, rows in runs_of.items() if not rows})
     if missing or set(together) != set(alone):
         raise SystemExit(f"no rates logged for {missing or sorted(set(together) ^ set(alone))}: nothing to compare")
     start = max(rows[0][0] for rows in together.values())  # all past their start-up

@@ -112,3 +112,7 @@ def test_parallel_jobs_compares_the_jobs_alone_and_together(tmp_path):
     log.write_text(line(1.0, "together", "a", 2, 90) + "\n")
     with pytest.raises(SystemExit, match="nothing to compare"):
         parallel_jobs.summary(parallel_jobs.parse(log))
+    # a job that logged rates alone but none together (its first update only) is named too
+    log.write_text(line(1.0, "together", "a", 1, 0) + "\n" + line(2.0, "alone", "a", 2, 90) + "\n")
+    with pytest.raises(SystemExit, match=r"no rates logged for \['a'\]"):
+        parallel_jobs.summary(parallel_jobs.parse(log))
