@@ -892,43 +892,109 @@ def order(a: tuple[float, float], b: tuple[float, float]) -> str:
     return ">" if ma - mb > bound else "<" if mb - ma > bound else "≈"
 
 
-def claims(jobs: dict[str, dict[str, Job]]) -> list[str]:
+# The same orderings in the 2-core CPU runs, where they have a counterpart: claim (as in CLAIMS) ->
+# (the setting, left job, right job), each job as (CPU experiment, job name); metric and relation
+# as in CLAIMS. The chapter 5 pairs are on centipede_6 at 512 steps per update, where the thesis's
+# claims are for centipede_20 (its Table 5.1 has the KL at every size); the chapter 6 pairs are on
+# walker_7_main alone, where the thesis's are on all of walker++.
+CPU_CLAIMS = {
+    "Snowflake ≈ MLP on centipede_20": (
+        "centipede_6",
+        (CPU_BATCH, "snowflake-c6-b512"),
+        (CPU_BATCH, "mlp-c6-b512"),
+    ),
+    "MLP > NerveNet on centipede_20": ("centipede_6", (CPU_BATCH, "mlp-c6-b512"), (CPU_BATCH, "nervenet-c6-b512")),
+    "lower KL with Snowflake (c20)": (
+        "centipede_6",
+        (CPU_BATCH, "snowflake-c6-b512"),
+        (CPU_BATCH, "nervenet-c6-b512"),
+    ),
+    "less clipping with Snowflake (c20)": (
+        "centipede_6",
+        (CPU_BATCH, "snowflake-c6-b512"),
+        (CPU_BATCH, "nervenet-c6-b512"),
+    ),
+    "star ≈ morphology for SMP": ("walker_7_main", (CPU_TOPOLOGY, "smp-star"), (CPU_TOPOLOGY, "smp-morphology")),
+    "star ≈ morphology for NerveNet": (
+        "walker_7_main",
+        (CPU_TOPOLOGY, "nervenet-star"),
+        (CPU_TOPOLOGY, "nervenet-morphology"),
+    ),
+    "Amorpheus > SMP on walker++": ("walker_7_main", (CPU_WALKER, "amorpheus"), (CPU_TOPOLOGY, "smp-morphology")),
+}
+
+
+def cpu_runs(results: pathlib.Path) -> dict[str, dict[str, Job]]:
+    """The CPU runs the orderings compare, by experiment and job name, each with its later seeds
+    where they have reached its steps (as the CPU sections show them)."""
+    batch = {j.folder.name: j for j in cpu_jobs(results)}
+    with_later_seeds(batch, results, CPU_BATCH_SEEDS)
+    topology = {j.folder.name: j for j in cpu_jobs(results, CPU_TOPOLOGY, CPU_TOPOLOGY_JOBS)}
+    with_later_seeds(topology, results, CPU_TOPOLOGY_SEEDS)
+    walker = {j.folder.name: j for j in cpu_jobs(results, CPU_WALKER, CPU_WALKER_JOBS)}
+    return {CPU_BATCH: batch, CPU_TOPOLOGY: topology, CPU_WALKER: walker}
+
+
+def _ordering(runs: dict[str, dict[str, Job]], left, metric: str, relation: str, right) -> tuple[str, str, str]:
+    """(the two jobs' values with the order found, env steps per seed, verdict) for one claim, each
+    job over the last 10% of the steps both have reached; dashes and 'not tested yet' for a job
+    that has not run."""
+    (ea, na), (eb, nb) = left, right
+    a, b = runs[ea].get(na), runs[eb].get(nb)
+    if missing := [f"{e}/{n}" for (e, n), job in ((left, a), (right, b)) if job is None]:
+        return "—", "—", f"not tested yet: {', '.join(missing)} not run"
+    common = min(a.meta["env_steps"], b.meta["env_steps"])
+    va, vb = (job.final(metric, upto=common)[:2] for job in (a, b))
+    measured = order(va, vb)
+    if measured == "?":
+        verdict = "cannot tell (one seed)"
+    elif measured == relation:
+        verdict = "holds"
+    elif relation == "≈":
+        verdict = "apart"
+    else:
+        verdict = "not apart" if measured == "≈" else "reversed"
+    if a.partial or b.partial:
+        planned = max(a.meta["planned_steps"], b.meta["planned_steps"])
+        verdict += f" so far (*partial*: {common / planned:.0%} of the planned steps)"
+    return f"{na} {_fmt(*va)} {measured} {nb} {_fmt(*vb)}", f"{common:,}", verdict
+
+
+def claims(jobs: dict[str, dict[str, Job]], cpu: dict[str, dict[str, Job]] | None = None) -> list[str]:
     """The thesis's orderings beside what the jobs show, each pair over the last 10% of the steps
-    both have reached, as far as they have run."""
+    both have reached, as far as they have run; then, where `cpu` (cpu_runs) holds any of their
+    counterparts, the same orderings in the 2-core CPU runs."""
     runs = {**jobs, "ch6-topology": topology_runs(jobs["ch6-walker"], jobs["ch6-topology"])}
     lines = [
         "## The thesis's orderings, as far as the jobs have run",
         "",
         "Each pair over the last 10% of the env steps both jobs have reached (mean over seeds, s.e.); two",
         "numbers are called apart where their gap is more than twice the standard error of the",
-        "difference, else ≈. The reasons for each verdict are in the sections below and the notes; the",
-        "2-core CPU runs of figures 5.6, 6.1 and 6.4, at about 1% of the thesis's steps, have their own.",
+        "difference, else ≈. The reasons for each verdict are in the sections below and the notes.",
         "",
         "| thesis | here | steps per seed | verdict |",
         "|---|---|---|---|",
     ]
-    for claim, (ea, na), metric, relation, (eb, nb) in CLAIMS:
-        a, b = runs[ea].get(na), runs[eb].get(nb)
-        missing = [f"{e}/{n}" for (e, n), job in (((ea, na), a), ((eb, nb), b)) if job is None]
-        if missing:
-            lines.append(f"| {claim} | — | — | not tested yet: {', '.join(missing)} not run |")
-            continue
-        common = min(a.meta["env_steps"], b.meta["env_steps"])
-        va, vb = (job.final(metric, upto=common)[:2] for job in (a, b))
-        measured = order(va, vb)
-        here = f"{na} {_fmt(*va)} {measured} {nb} {_fmt(*vb)}"
-        if measured == "?":
-            verdict = "cannot tell (one seed)"
-        elif measured == relation:
-            verdict = "holds"
-        elif relation == "≈":
-            verdict = "apart"
-        else:
-            verdict = "not apart" if measured == "≈" else "reversed"
-        if a.partial or b.partial:
-            planned = max(a.meta["planned_steps"], b.meta["planned_steps"])
-            verdict += f" so far (*partial*: {common / planned:.0%} of the planned steps)"
-        lines.append(f"| {claim} | {here} | {common:,} | {verdict} |")
+    rows = []  # the CPU table's, of the claims whose CPU runs have both run
+    for claim, left, metric, relation, right in CLAIMS:
+        lines.append("| " + " | ".join((claim, *_ordering(runs, left, metric, relation, right))) + " |")
+        if claim in CPU_CLAIMS and cpu is not None:
+            setting, cpu_left, cpu_right = CPU_CLAIMS[claim]
+            here, steps, verdict = _ordering(cpu, cpu_left, metric, relation, cpu_right)
+            if steps != "—":
+                rows.append(f"| {claim} | {setting} | {here} | {steps} | {verdict} |")
+    if rows:
+        lines += [
+            "",
+            "The same orderings in the 2-core CPU runs (their sections below), judged the same way. These are",
+            "smaller settings: centipede_6 for the chapter 5 claims, walker_7_main alone for chapter 6's, at",
+            "1e5 to 3.6e5 env steps per seed. A verdict here says how those runs came out, not whether the",
+            "thesis's ordering holds at its size.",
+            "",
+            "| thesis | 2-core CPU, on | here | steps per seed | verdict |",
+            "|---|---|---|---|---|",
+            *rows,
+        ]
     return lines + [""]
 
 
@@ -948,7 +1014,7 @@ def report(results: pathlib.Path, out: pathlib.Path) -> str:
         "",
         *_status_table(jobs),
         "",
-        *claims(jobs),
+        *claims(jobs, cpu_runs(results)),
         *chapter5(jobs["ch5-scaling"], figures, rel),
         *minibatch(jobs, figures, rel),
         *cpu_batch(results, figures, rel),

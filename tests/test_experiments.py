@@ -453,6 +453,19 @@ def test_report_compares_amorpheus_with_the_cpu_smp_run(tmp_path):
     assert "| status | partial, 1,200 steps | partial, 2,000 steps |" in section
     assert f"- `{amorpheus}` (2-core CPU, 9 s)" in text
     assert (tmp_path / "docs" / "media" / "results" / "cpu_walker_return.png").stat().st_size > 0
+    # the orderings' CPU table, over the same window: a gap of 360 against 2 x sqrt(2) x 69.3 = 196
+    cpu_row = "| Amorpheus > SMP on walker++ | walker_7_main | amorpheus 600 (69) > smp-morphology 240 (69) | 1,200 |"
+    assert cpu_row + " holds so far (*partial*: 1% of the planned steps) |" in text
+    assert "| star ≈ morphology for SMP | walker_7_main |" not in text  # no star run: no row
+    star = _listed(report.CPU_TOPOLOGY)["smp-star"]
+    _td3_job(results / report.CPU_TOPOLOGY / "smp-star", star, 1200, {0: 0.6, 1: 0.7, 2: 0.8}, "finished")
+    text = report.report(results, tmp_path / "docs" / "results.md")
+    # star 720, 840, 960 at 1,200 (840, s.e. 69.3) against the morphology's 240 (69.3): apart
+    star_row = "| star ≈ morphology for SMP | walker_7_main | smp-star 840 (69) > smp-morphology 240 (69) | 1,200 |"
+    assert star_row + " apart so far (*partial*: 1% of the planned steps) |" in text  # SMP's seeds 1, 2: partial
+    # the GPU table still says the GPU jobs have not run
+    gpu_row = "| star ≈ morphology for SMP | — | — | not tested yet: ch6-topology/smp-star, ch6-topology/smp-morphology"
+    assert gpu_row in text
 
 
 def test_a_job_run_from_a_later_seed_names_its_seeds_so(tmp_path):
@@ -473,6 +486,7 @@ def test_report_before_any_job_shows_the_thesis_columns(tmp_path):
     assert "| 6 | — | — | — | — | — | — | 0.021 / 0.115 |" in text  # Table 5.1's KL, MLP / GNN
     assert "| walker_6_main | — | — | 1171 (833) | 729 (136) |" in text
     assert "\n\n\n" not in text  # one blank line between blocks
+    assert "The same orderings in the 2-core CPU runs" not in text  # none of them has run
 
 
 def test_a_stopped_job_resumes_only_from_its_own_checkpoint(tmp_path):
