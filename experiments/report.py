@@ -935,14 +935,14 @@ def cpu_runs(results: pathlib.Path) -> dict[str, dict[str, Job]]:
     return {CPU_BATCH: batch, CPU_TOPOLOGY: topology, CPU_WALKER: walker}
 
 
-def _ordering(runs: dict[str, dict[str, Job]], left, metric: str, relation: str, right) -> tuple[str, str, str]:
+def _ordering(runs: dict[str, dict[str, Job]], left, metric: str, relation: str, right) -> tuple[str, int | None, str]:
     """(the two jobs' values with the order found, env steps per seed, verdict) for one claim, each
-    job over the last 10% of the steps both have reached; dashes and 'not tested yet' for a job
-    that has not run."""
+    job over the last 10% of the steps both have reached; a dash, None and 'not tested yet' for a
+    job that has not run."""
     (ea, na), (eb, nb) = left, right
     a, b = runs[ea].get(na), runs[eb].get(nb)
     if missing := [f"{e}/{n}" for (e, n), job in ((left, a), (right, b)) if job is None]:
-        return "—", "—", f"not tested yet: {', '.join(missing)} not run"
+        return "—", None, f"not tested yet: {', '.join(missing)} not run"
     common = min(a.meta["env_steps"], b.meta["env_steps"])
     va, vb = (job.final(metric, upto=common)[:2] for job in (a, b))
     measured = order(va, vb)
@@ -957,7 +957,7 @@ def _ordering(runs: dict[str, dict[str, Job]], left, metric: str, relation: str,
     if a.partial or b.partial:
         planned = max(a.meta["planned_steps"], b.meta["planned_steps"])
         verdict += f" so far (*partial*: {common / planned:.0%} of the planned steps)"
-    return f"{na} {_fmt(*va)} {measured} {nb} {_fmt(*vb)}", f"{common:,}", verdict
+    return f"{na} {_fmt(*va)} {measured} {nb} {_fmt(*vb)}", common, verdict
 
 
 def claims(jobs: dict[str, dict[str, Job]], cpu: dict[str, dict[str, Job]] | None = None) -> list[str]:
@@ -975,21 +975,23 @@ def claims(jobs: dict[str, dict[str, Job]], cpu: dict[str, dict[str, Job]] | Non
         "| thesis | here | steps per seed | verdict |",
         "|---|---|---|---|",
     ]
-    rows = []  # the CPU table's, of the claims whose CPU runs have both run
+    rows, cpu_steps = [], []  # the CPU table's, of the claims whose CPU runs have both run
     for claim, left, metric, relation, right in CLAIMS:
-        lines.append("| " + " | ".join((claim, *_ordering(runs, left, metric, relation, right))) + " |")
+        here, steps, verdict = _ordering(runs, left, metric, relation, right)
+        lines.append(f"| {claim} | {here} | {'—' if steps is None else f'{steps:,}'} | {verdict} |")
         if claim in CPU_CLAIMS and cpu is not None:
             setting, cpu_left, cpu_right = CPU_CLAIMS[claim]
             here, steps, verdict = _ordering(cpu, cpu_left, metric, relation, cpu_right)
-            if steps != "—":
-                rows.append(f"| {claim} | {setting} | {here} | {steps} | {verdict} |")
+            if steps is not None:
+                rows.append(f"| {claim} | {setting} | {here} | {steps:,} | {verdict} |")
+                cpu_steps.append(steps)
     if rows:
         lines += [
             "",
             "The same orderings in the 2-core CPU runs (their sections below), judged the same way. These are",
             "smaller settings: centipede_6 for the chapter 5 claims, walker_7_main alone for chapter 6's, at",
-            "1e5 to 3.6e5 env steps per seed. A verdict here says how those runs came out, not whether the",
-            "thesis's ordering holds at its size.",
+            f"{min(cpu_steps):,} to {max(cpu_steps):,} env steps per seed. A verdict here says how those runs",
+            "came out, not whether the thesis's ordering holds at its size.",
             "",
             "| thesis | 2-core CPU, on | here | steps per seed | verdict |",
             "|---|---|---|---|---|",
