@@ -675,8 +675,7 @@ def cpu_batch(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[st
     thesis's 2,048 steps per update against the GPU jobs' 32,768, the three policies at 2,048, and
     the three policies at 512, appendix A.2's batch for Snowflake at this size (one seed per setting,
     with the seeds 1 and 2 of `run.py cpu-batch-c6-seeds` once they reach its steps)."""
-    by_name = {j.folder.name: j for j in cpu_jobs(results)}
-    running = with_later_seeds(by_name, results, CPU_BATCH_SEEDS)
+    by_name, running = seeded_cpu_jobs(results, CPU_BATCH, CPU_BATCH_JOBS, CPU_BATCH_SEEDS)
     settings = {j: cpu_setting(j.meta["command"]) for j in by_name.values()}
     jobs = {label: j for j, (label, _) in settings.items()}
     if not jobs:
@@ -735,6 +734,16 @@ def with_later_seeds(jobs: dict[str, Job], results: pathlib.Path, experiment: st
     return running
 
 
+def seeded_cpu_jobs(
+    results: pathlib.Path, experiment: str, names, later: str | None = None
+) -> tuple[dict[str, Job], dict[str, str]]:
+    """The CPU runs of `experiment` by job name, in the order of `names`, each with the seeds that
+    the experiment `later` trained again once they have reached its steps; and, for the others,
+    how far those seeds are (with_later_seeds). No later seeds where `later` is None."""
+    jobs = {j.folder.name: j for j in cpu_jobs(results, experiment, names)}
+    return jobs, (with_later_seeds(jobs, results, later) if later else {})
+
+
 def _pending(running: dict[str, str], prefix: str = "") -> list[str]:
     """The line under a table that lists the later seeds not yet in it (of the jobs named `prefix`...)."""
     if pending := [text for name, text in running.items() if name.startswith(prefix)]:
@@ -746,10 +755,9 @@ def cpu_frozen(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[s
     """Figure 5.6 where the 2-core CPU can run it: run.py's ch5-frozen jobs (Snowflake on
     centipede_6, 256 steps per update), seed 0 from train.py and seeds 1 and 2 from
     `run.py cpu-frozen-c6-seeds`, compared at their common steps."""
-    jobs = {j.folder.name: j for j in cpu_jobs(results, CPU_FROZEN, CPU_FROZEN_JOBS)}
+    jobs, running = seeded_cpu_jobs(results, CPU_FROZEN, CPU_FROZEN_JOBS, CPU_FROZEN_SEEDS)
     if not jobs:
         return []
-    running = with_later_seeds(jobs, results, CPU_FROZEN_SEEDS)
     lines = [
         "### Frozen-set ablation on centipede_6 (2-core CPU)",
         "",
@@ -782,10 +790,9 @@ def cpu_topology(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list
     `run.py cpu-topology-walker-seeds` adds its seeds to the job of the same name once they have
     reached its steps (until then a line under the table says how far they are, so that seeds still
     running do not pull the whole table back to their steps)."""
-    jobs = {j.folder.name: j for j in cpu_jobs(results, CPU_TOPOLOGY, CPU_TOPOLOGY_JOBS)}
+    jobs, running = seeded_cpu_jobs(results, CPU_TOPOLOGY, CPU_TOPOLOGY_JOBS, CPU_TOPOLOGY_SEEDS)
     if not jobs:
         return []
-    running = with_later_seeds(jobs, results, CPU_TOPOLOGY_SEEDS)
     lines = [
         "### Topology ablation on walker_7_main (2-core CPU)",
         "",
@@ -824,10 +831,9 @@ def cpu_walker(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[s
     (Amorpheus, three seeds) beside cpu-topology-walker's smp-morphology job (SMP on the walker's
     own graph, with its later seeds), at the env steps both have reached."""
     amorpheus = cpu_jobs(results, CPU_WALKER, CPU_WALKER_JOBS)
-    smp = {j.folder.name: j for j in cpu_jobs(results, CPU_TOPOLOGY, ("smp-morphology",))}
+    smp, running = seeded_cpu_jobs(results, CPU_TOPOLOGY, ("smp-morphology",), CPU_TOPOLOGY_SEEDS)
     if not (amorpheus and smp):
         return []
-    running = with_later_seeds(smp, results, CPU_TOPOLOGY_SEEDS)
     jobs = {"Amorpheus": amorpheus[0], "SMP": smp["smp-morphology"]}
     lines = [
         "### Amorpheus and SMP on walker_7_main (2-core CPU)",
@@ -927,12 +933,11 @@ CPU_CLAIMS = {
 def cpu_runs(results: pathlib.Path) -> dict[str, dict[str, Job]]:
     """The CPU runs the orderings compare, by experiment and job name, each with its later seeds
     where they have reached its steps (as the CPU sections show them)."""
-    batch = {j.folder.name: j for j in cpu_jobs(results)}
-    with_later_seeds(batch, results, CPU_BATCH_SEEDS)
-    topology = {j.folder.name: j for j in cpu_jobs(results, CPU_TOPOLOGY, CPU_TOPOLOGY_JOBS)}
-    with_later_seeds(topology, results, CPU_TOPOLOGY_SEEDS)
-    walker = {j.folder.name: j for j in cpu_jobs(results, CPU_WALKER, CPU_WALKER_JOBS)}
-    return {CPU_BATCH: batch, CPU_TOPOLOGY: topology, CPU_WALKER: walker}
+    return {
+        CPU_BATCH: seeded_cpu_jobs(results, CPU_BATCH, CPU_BATCH_JOBS, CPU_BATCH_SEEDS)[0],
+        CPU_TOPOLOGY: seeded_cpu_jobs(results, CPU_TOPOLOGY, CPU_TOPOLOGY_JOBS, CPU_TOPOLOGY_SEEDS)[0],
+        CPU_WALKER: seeded_cpu_jobs(results, CPU_WALKER, CPU_WALKER_JOBS)[0],
+    }
 
 
 def _ordering(runs: dict[str, dict[str, Job]], left, metric: str, relation: str, right) -> tuple[str, int | None, str]:
@@ -960,7 +965,7 @@ def _ordering(runs: dict[str, dict[str, Job]], left, metric: str, relation: str,
     return f"{na} {_fmt(*va)} {measured} {nb} {_fmt(*vb)}", common, verdict
 
 
-def claims(jobs: dict[str, dict[str, Job]], cpu: dict[str, dict[str, Job]] | None = None) -> list[str]:
+def claims(jobs: dict[str, dict[str, Job]], cpu: dict[str, dict[str, Job]]) -> list[str]:
     """The thesis's orderings beside what the jobs show, each pair over the last 10% of the steps
     both have reached, as far as they have run; then, where `cpu` (cpu_runs) holds any of their
     counterparts, the same orderings in the 2-core CPU runs."""
@@ -979,7 +984,7 @@ def claims(jobs: dict[str, dict[str, Job]], cpu: dict[str, dict[str, Job]] | Non
     for claim, left, metric, relation, right in CLAIMS:
         here, steps, verdict = _ordering(runs, left, metric, relation, right)
         lines.append(f"| {claim} | {here} | {'—' if steps is None else f'{steps:,}'} | {verdict} |")
-        if claim in CPU_CLAIMS and cpu is not None:
+        if claim in CPU_CLAIMS:
             setting, cpu_left, cpu_right = CPU_CLAIMS[claim]
             here, steps, verdict = _ordering(cpu, cpu_left, metric, relation, cpu_right)
             if steps is not None:

@@ -304,6 +304,8 @@ def test_orderings_by_hand(tmp_path):
     # apart where the gap exceeds 2 x sqrt(se_a² + se_b²): 2 x sqrt(2) = 2.83 here, then 2 x sqrt(10) = 6.32
     assert report.order((10.0, 1.0), (5.0, 1.0)) == ">" and report.order((5.0, 1.0), (10.0, 1.0)) == "<"
     assert report.order((10.0, 3.0), (5.0, 1.0)) == "≈" and report.order((1.0, float("nan")), (9.0, 1.0)) == "?"
+    # every CPU counterpart names a claim of the GPU table (a misspelt one would drop its row unseen)
+    assert set(report.CPU_CLAIMS) <= {claim for claim, *_ in report.CLAIMS}
     results = tmp_path / "results"
     rows = lambda *r: [[(s, x, 0.01) for s in range(100, 1100, 100)] for x in r]  # noqa: E731
     # Amorpheus 20, 22, 24 (mean 22, s.e. 1.15) over SMP 10, 11, 12 (11, 0.58): gap 11 > 2.58
