@@ -2,7 +2,7 @@
 # experiments/run.py on the device, continuing from what earlier sessions brought back:
 #   bench/gpu_experiments.sh ch5-scaling --only snowflake-c20 --budget-s 330
 # Reads, where present, experiments/resume.tgz (committed: the partial jobs' run folders without
-# checkpoints, i.e. logs, job records and portable exports, TD3's lean) and
+# checkpoints, i.e. logs, job records and portable exports, large TD3 ones lean) and
 # .carry/jobcache.tgz.part-* (the jobs' compilation cache, carried where the working tree leaves
 # room: a call carries 64 MiB in all, the wheels 16 MB of it). The jobs compile into a cache of
 # their own, /tmp/jobcache, apart from the benches' programs: the Snowflake job's reset and update

@@ -23,9 +23,10 @@ wall time adds up over the calls. The run folder holds the job's own record (JOB
 of which results/ gets copies, so a working tree that brings older copies of results/ (a device
 call re-sends the checkout) changes nothing. To go on on another machine, `--pack runs.tgz` writes
 the run folders without their checkpoints and TensorBoard events (logs, records and the newest
-portable export of each seed, TD3's made lean); unpacked into experiments/runs/ there, a partial
-job continues from its export with fresh environments (PPO exactly; TD3 from its parameters, with
-fresh targets and optimiser and an empty replay buffer), which its record lists call by call.
+portable export of each seed, TD3's made lean where it is large); unpacked into experiments/runs/
+there, a partial job continues from its export with fresh environments (PPO exactly; TD3 with an
+empty replay buffer, and from a lean export from its parameters alone, with fresh targets and
+optimiser), which its record lists call by call.
 
 `--scale smoke` shrinks every job to a few updates on a handful of environments and writes to
 experiments/results-smoke/ (a check of the pipeline, never a result).
@@ -634,11 +635,20 @@ def _is_td3(seed_dir: pathlib.Path) -> bool:
 # 6.8 MB of events in 532 updates.)
 LEFT_BEHIND = {"checkpoints", "tensorboard", "learning_curve.png"}
 
+# A TD3 export larger than this many bytes is packed lean (parameters alone). An Amorpheus export
+# takes 19 MB a seed, a lean one 4.8 MB, and NerveNet's 14 MB and 3.5 MB: those a call could not
+# carry whole. An SMP export takes about 0.9 MB a seed (a lean one 0.22 MB): leaving out its
+# optimiser and targets would save a call little, and a resume that keeps them changes one thing
+# fewer than a lean one (the emptied replay buffer and the fresh start states stay).
+LEAN_ABOVE = 2_000_000
 
-def pack(out: pathlib.Path, scale: str, runs: pathlib.Path = ROOT / "experiments/runs", only=None) -> None:
+
+def pack(
+    out: pathlib.Path, scale: str, runs: pathlib.Path = ROOT / "experiments/runs", only=None, lean_above=LEAN_ABOVE
+) -> None:
     """experiments/runs/SCALE (the jobs named in `only`, or all) as a .tgz without LEFT_BEHIND and
-    with the newest portable export of each seed only, TD3's made lean (an Amorpheus export takes
-    19 MB a seed, a lean one 4.8 MB)."""
+    with the newest portable export of each seed only, TD3's made lean where it takes more than
+    `lean_above` bytes."""
     if not (runs / scale).is_dir():
         print(f"{runs / scale}: no run folders to pack", flush=True)
         return
@@ -655,7 +665,7 @@ def pack(out: pathlib.Path, scale: str, runs: pathlib.Path = ROOT / "experiments
             if path.name != f"{checkpoint.latest_portable(path.parent.parent)}.msgpack":
                 continue
             data = path.read_bytes()
-            if _is_td3(path.parent.parent):
+            if _is_td3(path.parent.parent) and len(data) > lean_above:
                 data = checkpoint.lean_export(data)  # an export already lean stays as it is
             info = tar.gettarinfo(path, arcname=str(rel))
             info.size = len(data)

@@ -540,24 +540,33 @@ def test_pack_leaves_the_checkpoints_behind(tmp_path):
     for rel in (*left, "portable/20.msgpack", "progress.csv"):
         (job / rel).parent.mkdir(parents=True, exist_ok=True)
         (job / rel).write_text("x")
-    td3 = tmp_path / "runs/full/ch6-walker/amorpheus"  # TD3's export goes lean: no optimiser, no targets
-    (td3 / "seed_0/portable").mkdir(parents=True)
-    (td3 / "config.json").write_text(json.dumps({"algo": "td3"}))
-    export = {"params": {"w": np.ones(3)}, "target": {"w": np.ones(3)}, "opt_state": {"mu": np.ones(3)}, "update": 4}
-    (td3 / "seed_0/portable/4.msgpack").write_bytes(serialization.msgpack_serialize(export))
-    run.pack(tmp_path / "runs.tgz", "full", runs=tmp_path / "runs")
+    # TD3's exports: a large one goes lean (no optimiser, no targets), a small one stays whole
+    for job, size in (("amorpheus", 1000), ("smp", 3)):
+        td3 = tmp_path / "runs/full/ch6-walker" / job
+        (td3 / "seed_0/portable").mkdir(parents=True)
+        (td3 / "config.json").write_text(json.dumps({"algo": "td3"}))
+        w = np.ones(size)
+        export = {"params": {"w": w}, "target": {"w": w}, "opt_state": {"mu": w}, "update": 4}
+        (td3 / "seed_0/portable/4.msgpack").write_bytes(serialization.msgpack_serialize(export))
+    small = len((tmp_path / "runs/full/ch6-walker/smp/seed_0/portable/4.msgpack").read_bytes())
+    run.pack(tmp_path / "runs.tgz", "full", runs=tmp_path / "runs", lean_above=small)
     with tarfile.open(tmp_path / "runs.tgz") as tar:
         names = tar.getnames()
-        lean = tar.extractfile("full/ch6-walker/amorpheus/seed_0/portable/4.msgpack").read()
-        lean = serialization.msgpack_restore(lean)
+        lean, whole = (
+            serialization.msgpack_restore(tar.extractfile(f"full/ch6-walker/{job}/seed_0/portable/4.msgpack").read())
+            for job in ("amorpheus", "smp")
+        )
     assert "full/ch5-scaling/snowflake-c6/seed_0/portable/20.msgpack" in names
     assert "full/ch5-scaling/snowflake-c6/seed_0/progress.csv" in names
     assert not [n for n in names if any(n.endswith(rel) for rel in left)]  # older exports stay too
     assert sorted(lean) == ["params", "update"] and lean["update"] == 4
-    np.testing.assert_array_equal(lean["params"]["w"], np.ones(3))
+    np.testing.assert_array_equal(lean["params"]["w"], np.ones(1000))
+    assert sorted(whole) == ["opt_state", "params", "target", "update"]
+    np.testing.assert_array_equal(whole["opt_state"]["mu"], np.ones(3))
     run.pack(tmp_path / "some.tgz", "full", runs=tmp_path / "runs", only=["amorpheus"])
     with tarfile.open(tmp_path / "some.tgz") as tar:
         assert [n.split("/")[2] for n in tar.getnames()] == ["amorpheus", "amorpheus"]
+    assert run.LEAN_ABOVE > 1_000_000  # an SMP export (about 0.9 MB a seed) is carried whole
 
 
 def test_the_carried_pack_leaves_out_jobs_finished_before_it(tmp_path, monkeypatch, capsys):
