@@ -6,7 +6,7 @@
 # end (bench/RESULTS.md, sixty-first attempt). This goes on from the same exports to the same
 # update 48 with `td3.refill_updates` REFILL (updates that collect with the restored policy and
 # take no gradient step), in a throwaway copy of the run folder. One device call:
-#   bash bench/gpu_td3_refill.sh PACK [REFILL]   (default 4)
+#   bash bench/gpu_td3_refill.sh PACK [REFILL]   (default 5, as bench/td3_resume_cost.py)
 # PACK holds full/ch6-walker/smp as of update 38; made here, before the call, from the pack the
 # checkout carried then (commit 9d43729), and carried beside .whl:
 #   mkdir -p .refill /tmp/smp38 && git show 9d43729:experiments/resume.tgz \
@@ -17,7 +17,7 @@
 #   tar -xzf refill.tgz -C /tmp && python eval.py /tmp/refill/seed_{0,1,2} --benchmark walker++ --split train
 . "$(dirname "$0")/gpu_common.sh"
 pack=$1
-refill=${2:-4}
+refill=${2:-5}
 card | tee "$out/card.txt"
 work=/tmp/refill-work
 rm -rf "$work" /tmp/refill  # a warm machine keeps them
