@@ -12,7 +12,7 @@
 #   mkdir -p .refill /tmp/smp38 && git show 9d43729:experiments/resume.tgz \
 #     | tar -xzf - -C /tmp/smp38 full/ch6-walker/smp && tar -czf .refill/smp-38.tgz -C /tmp/smp38 full
 # Writes OUT/train.log (train.py's lines) and OUT/refill.tgz (the run folder without checkpoints or
-# TensorBoard events: config, progress.csv and the newest portable export of each seed). Here,
+# TensorBoard events: config, progress.csv and the portable exports of each seed). Here,
 # eval.py's train-robots table of those policies, on the CPU:
 #   tar -xzf refill.tgz -C /tmp && python eval.py /tmp/refill/seed_{0,1,2} --benchmark walker++ --split train
 . "$(dirname "$0")/gpu_common.sh"

@@ -636,7 +636,7 @@ def _is_td3(seed_dir: pathlib.Path) -> bool:
 LEFT_BEHIND = {"checkpoints", "tensorboard", "learning_curve.png"}
 
 # A TD3 export larger than this many bytes is packed lean (parameters alone). An Amorpheus export
-# takes 19 MB a seed, a lean one 4.8 MB, and NerveNet's 14 MB and 3.5 MB: those a call could not
+# takes 19 MB a seed, a lean one 4.8 MB, and NerveNet's about 14 MB and 3.5 MB: those a call could not
 # carry whole. An SMP export takes about 0.9 MB a seed (a lean one 0.22 MB): leaving out its
 # optimiser and targets would save a call little, and a resume that keeps them changes one thing
 # fewer than a lean one (the emptied replay buffer and the fresh start states stay).
