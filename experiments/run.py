@@ -643,12 +643,10 @@ LEFT_BEHIND = {"checkpoints", "tensorboard", "learning_curve.png"}
 LEAN_ABOVE = 2_000_000
 
 
-def pack(
-    out: pathlib.Path, scale: str, runs: pathlib.Path = ROOT / "experiments/runs", only=None, lean_above=LEAN_ABOVE
-) -> None:
+def pack(out: pathlib.Path, scale: str, runs: pathlib.Path = ROOT / "experiments/runs", only=None) -> None:
     """experiments/runs/SCALE (the jobs named in `only`, or all) as a .tgz without LEFT_BEHIND and
     with the newest portable export of each seed only, TD3's made lean where it takes more than
-    `lean_above` bytes."""
+    LEAN_ABOVE bytes."""
     if not (runs / scale).is_dir():
         print(f"{runs / scale}: no run folders to pack", flush=True)
         return
@@ -665,7 +663,7 @@ def pack(
             if path.name != f"{checkpoint.latest_portable(path.parent.parent)}.msgpack":
                 continue
             data = path.read_bytes()
-            if _is_td3(path.parent.parent) and len(data) > lean_above:
+            if _is_td3(path.parent.parent) and len(data) > LEAN_ABOVE:
                 data = checkpoint.lean_export(data)  # an export already lean stays as it is
             info = tar.gettarinfo(path, arcname=str(rel))
             info.size = len(data)

@@ -532,7 +532,7 @@ def test_a_stopped_job_resumes_only_from_its_own_checkpoint(tmp_path):
     assert not run.resumable(run.EXPERIMENTS["ch5-scaling"][1], run_dir, 1000, "smoke")
 
 
-def test_pack_leaves_the_checkpoints_behind(tmp_path):
+def test_pack_leaves_the_checkpoints_behind(tmp_path, monkeypatch):
     import tarfile  # noqa: PLC0415
 
     job = tmp_path / "runs/full/ch5-scaling/snowflake-c6/seed_0"
@@ -549,7 +549,9 @@ def test_pack_leaves_the_checkpoints_behind(tmp_path):
         export = {"params": {"w": w}, "target": {"w": w}, "opt_state": {"mu": w}, "update": 4}
         (td3 / "seed_0/portable/4.msgpack").write_bytes(serialization.msgpack_serialize(export))
     small = len((tmp_path / "runs/full/ch6-walker/smp/seed_0/portable/4.msgpack").read_bytes())
-    run.pack(tmp_path / "runs.tgz", "full", runs=tmp_path / "runs", lean_above=small)
+    assert run.LEAN_ABOVE > 1_000_000  # an SMP export (about 0.9 MB a seed) is carried whole
+    monkeypatch.setattr(run, "LEAN_ABOVE", small)
+    run.pack(tmp_path / "runs.tgz", "full", runs=tmp_path / "runs")
     with tarfile.open(tmp_path / "runs.tgz") as tar:
         names = tar.getnames()
         lean, whole = (
@@ -566,7 +568,6 @@ def test_pack_leaves_the_checkpoints_behind(tmp_path):
     run.pack(tmp_path / "some.tgz", "full", runs=tmp_path / "runs", only=["amorpheus"])
     with tarfile.open(tmp_path / "some.tgz") as tar:
         assert [n.split("/")[2] for n in tar.getnames()] == ["amorpheus", "amorpheus"]
-    assert run.LEAN_ABOVE > 1_000_000  # an SMP export (about 0.9 MB a seed) is carried whole
 
 
 def test_the_carried_pack_leaves_out_jobs_finished_before_it(tmp_path, monkeypatch, capsys):
