@@ -25,12 +25,13 @@ mkdir -p "$work"
 tar -xzf "$pack" -C "$work"
 run="$work/full/ch6-walker/smp"
 [ -f "$run/config.json" ] || { echo "$pack holds no full/ch6-walker/smp run folder" >&2; exit 2; }
-python3 - "$run/config.json" "$refill" << 'EOF'
-import json, sys
-path, refill = sys.argv[1], int(sys.argv[2])
-cfg = json.load(open(path))
-cfg["td3"]["refill_updates"] = refill
-json.dump(cfg, open(path, "w"), indent=2)
+# the run's config with the refill, through amorph's own reader and writer (checked, written atomically)
+python3 - "$run" "$refill" << 'EOF' || exit 2
+import dataclasses, pathlib, sys
+from amorph import checkpoint
+run, refill = pathlib.Path(sys.argv[1]), int(sys.argv[2])
+cfg = checkpoint.read_config(run)
+checkpoint.write_config(run, dataclasses.replace(cfg, td3=dataclasses.replace(cfg.td3, refill_updates=refill)))
 EOF
 stamp "train, refill $refill"
 python3 train.py --resume "$run" 2>&1 | quiet | tee "$out/train.log"
