@@ -121,9 +121,13 @@ def portable_dir(run_dir: pathlib.Path) -> pathlib.Path:
     return pathlib.Path(run_dir) / "portable"
 
 
+def _exports(folder: pathlib.Path) -> dict[int, pathlib.Path]:
+    """The exports in `folder` by update: <update>.msgpack files (a file of another name is not ours)."""
+    return {int(p.stem): p for p in folder.glob("*.msgpack") if p.stem.isdigit()}
+
+
 def latest_portable(run_dir: pathlib.Path) -> int | None:
-    steps = [int(p.stem) for p in portable_dir(run_dir).glob("*.msgpack") if p.stem.isdigit()]
-    return max(steps, default=None)
+    return max(_exports(portable_dir(run_dir)), default=None)
 
 
 def save_portable(run_dir: pathlib.Path, step: int, state) -> pathlib.Path:
@@ -136,8 +140,9 @@ def save_portable(run_dir: pathlib.Path, step: int, state) -> pathlib.Path:
         f.write(data)
     path = folder / f"{step}.msgpack"
     os.replace(tmp, path)
-    for old in sorted(folder.glob("*.msgpack"), key=lambda p: int(p.stem))[:-_KEEP_PORTABLE]:
-        old.unlink()
+    exports = _exports(folder)
+    for old in sorted(exports)[:-_KEEP_PORTABLE]:
+        exports[old].unlink()
     return path
 
 

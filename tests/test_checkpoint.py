@@ -1,0 +1,30 @@
+"""amorph.checkpoint's portable exports, on a tiny state (no environment, no training)."""
+
+import dataclasses
+
+import numpy as np
+
+from amorph import checkpoint
+
+
+@dataclasses.dataclass
+class _State:
+    params: dict
+    replay: np.ndarray  # in NOT_PORTABLE: left out of the export
+
+
+def test_save_portable_keeps_the_newest_two_and_leaves_other_files_alone(tmp_path):
+    folder = checkpoint.portable_dir(tmp_path)
+    folder.mkdir(parents=True)
+    (folder / "best.msgpack").write_bytes(b"a user's file")  # not an update: neither counted nor pruned
+    for step in (5, 10, 20):
+        state = _State(params={"w": np.full(3, float(step))}, replay=np.zeros(1000))
+        path = checkpoint.save_portable(tmp_path, step, state)
+    assert path == folder / "20.msgpack"
+    assert sorted(p.name for p in folder.iterdir()) == ["10.msgpack", "20.msgpack", "best.msgpack"]
+    assert checkpoint.latest_portable(tmp_path) == 20
+    assert (folder / "best.msgpack").read_bytes() == b"a user's file"
+
+
+def test_latest_portable_is_none_without_exports(tmp_path):
+    assert checkpoint.latest_portable(tmp_path) is None
