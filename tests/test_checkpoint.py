@@ -3,6 +3,7 @@
 import dataclasses
 
 import numpy as np
+from flax import serialization
 
 from amorph import checkpoint
 
@@ -24,6 +25,9 @@ def test_save_portable_keeps_the_newest_two_and_leaves_other_files_alone(tmp_pat
     assert sorted(p.name for p in folder.iterdir()) == ["10.msgpack", "20.msgpack", "best.msgpack"]
     assert checkpoint.latest_portable(tmp_path) == 20
     assert (folder / "best.msgpack").read_bytes() == b"a user's file"
+    saved = serialization.msgpack_restore((folder / "20.msgpack").read_bytes())
+    assert set(saved) == {"params"}  # the replay buffer is not exported
+    np.testing.assert_array_equal(saved["params"]["w"], np.full(3, 20.0))
 
 
 def test_latest_portable_is_none_without_exports(tmp_path):
