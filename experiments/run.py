@@ -151,9 +151,11 @@ _WALKER_EVALS = (
 )
 
 
-def _walker(kind: str, topology: str | None = None, evals=(), sized=_TD3_GPU) -> Job:
+def _walker(kind: str, topology: str | None = None, evals=(), sized=_TD3_GPU, refill: int = 0) -> Job:
     preset = "amorpheus-walker++" if kind == "transformer" else "smp-walker++"
     args = ("--preset", preset, *sized)
+    if refill:  # updates that refill the buffer a move to a fresh machine emptied, before learning goes on
+        args += ("--td3.refill_updates", str(refill))
     if kind == "nervenet":
         args += ("--policy.kind", "nervenet")
     if topology:
@@ -168,6 +170,10 @@ def _walker(kind: str, topology: str | None = None, evals=(), sized=_TD3_GPU) ->
 
 # figure 6.1: SMP passes messages along a tree, so it has no fully connected variant (6.1a-b); NerveNet has (6.1c)
 _SMP_TOPOLOGIES, _NERVENET_TOPOLOGIES = ("morphology", "star", "line"), ("morphology", "star", "line", "full")
+# SMP's walker++ job fell after its move to a fresh machine; going on from the same exports with 5
+# updates of refill first kept most of its training return (bench/RESULTS.md, sixty-third attempt), so
+# the SMP jobs that start later refill after a move. An uninterrupted run never refills.
+_SMP_REFILL = 5
 _TOPOLOGY_JOBS = tuple(("smp", t) for t in _SMP_TOPOLOGIES) + tuple(("nervenet", t) for t in _NERVENET_TOPOLOGIES)
 
 
@@ -218,7 +224,7 @@ EXPERIMENTS: dict[str, tuple[Job, ...]] = {
     "ch6-walker": (_walker("transformer", evals=_WALKER_EVALS), _walker("smp", evals=_WALKER_EVALS)),
     # figure 6.1
     "ch6-topology": (
-        *(_walker("smp", topology) for topology in _SMP_TOPOLOGIES[1:]),
+        *(_walker("smp", topology, refill=_SMP_REFILL) for topology in _SMP_TOPOLOGIES[1:]),
         _nervenet_sweep(_NERVENET_TOPOLOGIES[:2]),
         _nervenet_sweep(_NERVENET_TOPOLOGIES[2:]),
     ),

@@ -86,6 +86,12 @@ def test_chapter6_topology_jobs_are_figure_6_1s():
             assert swept.lane(3 * i) == dataclasses.replace(alone, seeds=1)
     walker_smp = next(job for job in run.EXPERIMENTS["ch6-walker"] if job.name == "smp")
     assert config(walker_smp) == config(run._walker("smp", "morphology"))
+    # SMP's star and line refill the buffer after a move, and differ from the plain job in that alone
+    for t in ("star", "line"):
+        moved = config(gpu[f"smp-{t}"])
+        assert moved.td3.refill_updates == run._SMP_REFILL > 0
+        assert moved == dataclasses.replace(config(run._walker("smp", t)), td3=moved.td3)
+        assert dataclasses.replace(moved.td3, refill_updates=0) == config(run._walker("smp", t)).td3
     # the CPU-sized experiments have names of their own (a plain `run.py` runs EXPERIMENTS only)
     assert not set(run.CPU_EXPERIMENTS) & set(run.EXPERIMENTS)
 
