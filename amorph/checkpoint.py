@@ -130,6 +130,12 @@ def latest_portable(run_dir: pathlib.Path) -> int | None:
     return max(_exports(portable_dir(run_dir)), default=None)
 
 
+def latest_export(run_dir: pathlib.Path) -> pathlib.Path | None:
+    """The path of the newest portable export in `run_dir` (None where it has none)."""
+    exports = _exports(portable_dir(run_dir))
+    return exports[max(exports)] if exports else None
+
+
 def save_portable(run_dir: pathlib.Path, step: int, state) -> pathlib.Path:
     """Write the learner part of `state` (atomically) as update `step`; keeps the newest two."""
     folder = portable_dir(run_dir)
@@ -168,18 +174,17 @@ def _read_export(path: pathlib.Path) -> dict:
 
 def portable_is_lean(run_dir: pathlib.Path) -> bool:
     """Whether the newest portable export in `run_dir` is a lean one."""
-    step = latest_portable(run_dir)
-    return step is not None and "opt_state" not in _read_export(portable_dir(run_dir) / f"{step}.msgpack")
+    path = latest_export(run_dir)
+    return path is not None and "opt_state" not in _read_export(path)
 
 
 def restore_portable(run_dir: pathlib.Path, fresh):
     """`fresh` (a new initial state of the same config) with the newest portable export's learner
     fields in place of its own; its environments (and replay buffer) stay fresh. From a lean
     export, the optimiser stays fresh too and the targets are set to the saved parameters."""
-    step = latest_portable(run_dir)
-    if step is None:
+    path = latest_export(run_dir)
+    if path is None:
         raise FileNotFoundError(f"{portable_dir(run_dir)}: no portable export to resume from")
-    path = portable_dir(run_dir) / f"{step}.msgpack"
     saved = _read_export(path)
     target = _portable_fields(fresh)
     lean = isinstance(saved, dict) and "opt_state" not in saved and "opt_state" in target

@@ -71,7 +71,7 @@ def main() -> None:
     for way in ("export", "lean"):
         shutil.copytree(root / "checkpoint", root / way, ignore=shutil.ignore_patterns("checkpoints"))
     for seed_dir in checkpoint.seed_dirs(cfg, root / "lean"):
-        export = checkpoint.portable_dir(seed_dir) / f"{checkpoint.latest_portable(seed_dir)}.msgpack"
+        export = checkpoint.latest_export(seed_dir)
         export.write_bytes(checkpoint.lean_export(export.read_bytes()))
     refill = f"lean+refill{args.refill}"
     shutil.copytree(root / "lean", root / refill)

@@ -666,7 +666,7 @@ def pack(out: pathlib.Path, scale: str, runs: pathlib.Path = ROOT / "experiments
             if path.parent.name != "portable":
                 tar.add(path, arcname=str(rel))
                 continue
-            if path.name != f"{checkpoint.latest_portable(path.parent.parent)}.msgpack":
+            if path != checkpoint.latest_export(path.parent.parent):
                 continue
             data = path.read_bytes()
             if _is_td3(path.parent.parent) and len(data) > LEAN_ABOVE:

@@ -24,6 +24,7 @@ def test_save_portable_keeps_the_newest_two_and_leaves_other_files_alone(tmp_pat
     assert path == folder / "20.msgpack"
     assert sorted(p.name for p in folder.iterdir()) == ["10.msgpack", "20.msgpack", "best.msgpack"]
     assert checkpoint.latest_portable(tmp_path) == 20
+    assert checkpoint.latest_export(tmp_path) == path
     assert (folder / "best.msgpack").read_bytes() == b"a user's file"
     saved = serialization.msgpack_restore((folder / "20.msgpack").read_bytes())
     assert set(saved) == {"params"}  # the replay buffer is not exported
@@ -32,3 +33,4 @@ def test_save_portable_keeps_the_newest_two_and_leaves_other_files_alone(tmp_pat
 
 def test_latest_portable_is_none_without_exports(tmp_path):
     assert checkpoint.latest_portable(tmp_path) is None
+    assert checkpoint.latest_export(tmp_path) is None
