@@ -25,11 +25,20 @@ def read_curve(run_dir: pathlib.Path, metric: str) -> tuple[np.ndarray, np.ndarr
 
 def read_csv(path: pathlib.Path, metric: str) -> tuple[np.ndarray, np.ndarray]:
     """(env_steps, metric) of a progress.csv, rows where the metric is NaN dropped."""
-    data = np.atleast_1d(np.genfromtxt(path, delimiter=",", names=True, deletechars=""))
-    if metric not in data.dtype.names:
-        raise KeyError(f"{path}: no column {metric!r}; columns: {', '.join(data.dtype.names)}")
-    keep = np.isfinite(data[metric])
-    return data["env_steps"][keep].astype(float), data[metric][keep].astype(float)
+    return curve_of(read_table(path), metric, path)
+
+
+def read_table(path: pathlib.Path) -> np.ndarray:
+    """A progress.csv (or its .csv.gz) as a structured array, a field per column."""
+    return np.atleast_1d(np.genfromtxt(path, delimiter=",", names=True, deletechars=""))
+
+
+def curve_of(table: np.ndarray, metric: str, path: pathlib.Path) -> tuple[np.ndarray, np.ndarray]:
+    """(env_steps, metric) of `table` (read from `path`), rows where the metric is NaN dropped."""
+    if metric not in table.dtype.names:
+        raise KeyError(f"{path}: no column {metric!r}; columns: {', '.join(table.dtype.names)}")
+    keep = np.isfinite(table[metric])
+    return table["env_steps"][keep].astype(float), table[metric][keep].astype(float)
 
 
 def group_curve(curves: list[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import copy
+import functools
 import gzip
 import json
 import pathlib
@@ -35,7 +36,7 @@ from run import (  # noqa: E402
     frozen_lane,
 )
 
-from plot import group_curve, read_csv  # noqa: E402
+from plot import curve_of, group_curve, read_table  # noqa: E402
 
 KINDS = {"snowflake": "Snowflake", "mlp": "MLP", "nervenet": "NerveNet"}
 # Table 5.1: policy KL per update over the last 10% of 1e7 steps, centipede 6/8/12/20
@@ -51,6 +52,17 @@ def _mean_and_se(per_seed) -> tuple[float, float]:
     """The mean over seeds of per-seed values and its standard error (nan for one seed)."""
     se = float(np.std(per_seed, ddof=1) / np.sqrt(len(per_seed))) if len(per_seed) > 1 else float("nan")
     return float(np.mean(per_seed)), se
+
+
+def _table(path: pathlib.Path) -> np.ndarray:
+    """A progress CSV, parsed once while it is unchanged: a report asks for its curves many times."""
+    stat = path.stat()
+    return _parsed(path, stat.st_mtime_ns, stat.st_size)
+
+
+@functools.cache
+def _parsed(path: pathlib.Path, mtime_ns: int, size: int) -> np.ndarray:
+    return read_table(path)
 
 
 def _columns(path: pathlib.Path) -> list[str]:
@@ -102,7 +114,7 @@ class Job:
 
     def curves(self, metric: str):
         """(env_steps, values) per seed that logged `metric` (older runs lack policy_kl)."""
-        curves = [read_csv(c, metric) for c in self.csvs if metric in _columns(c)]
+        curves = [curve_of(_table(c), metric, c) for c in self.csvs if metric in _columns(c)]
         return [c for c in curves if len(c[0])]
 
     def final(self, metric: str, fraction: float = 0.1, upto: int | None = None) -> tuple[float, float, int]:

@@ -184,6 +184,12 @@ def test_report_final_returns_by_hand(tmp_path):
     # Per-seed means 20, 60, 40 -> mean 40, s.e. = std([20, 60, 40], ddof=1) / sqrt(3) = 20 / sqrt(3).
     assert n == 3 and mean == pytest.approx(40.0) and se == pytest.approx(20 / np.sqrt(3))
     assert job.final("approx_kl")[0] == pytest.approx(0.2)
+    # a CSV is parsed once, and again once it changes (a collect unpacks newer rows over it)
+    seed_0 = results / "ch5-scaling" / "snowflake-c20" / "seed_0.csv"
+    kept = seed_0.read_text()
+    seed_0.write_text(kept.replace("1000,30,", "1000,330,"))
+    assert job.final("mean_return")[0] == pytest.approx(90.0)  # seed 0: 20 -> (10 + 330) / 2 = 170
+    seed_0.write_text(kept)
     text = report.report(results, tmp_path / "docs" / "results.md")
     assert "| ch5-scaling/snowflake-c20 | finished |" in text
     assert "| ch5-scaling/nervenet-c6 | not run yet |" in text
