@@ -13,7 +13,6 @@ from __future__ import annotations
 import argparse
 import copy
 import functools
-import gzip
 import json
 import pathlib
 import shlex
@@ -65,11 +64,6 @@ def _parsed(path: pathlib.Path, mtime_ns: int, size: int) -> np.ndarray:
     return read_table(path)
 
 
-def _columns(path: pathlib.Path) -> list[str]:
-    with gzip.open(path, "rt") if path.suffix == ".gz" else path.open() as f:
-        return f.readline().strip().split(",")
-
-
 def seed_csvs(folder: pathlib.Path, pattern: str) -> list[pathlib.Path]:
     """A job's per-seed CSVs matching `pattern` (seed_*, */seed_*): run.py's gzip-compressed copies,
     or where there are none, plain ones."""
@@ -114,7 +108,8 @@ class Job:
 
     def curves(self, metric: str):
         """(env_steps, values) per seed that logged `metric` (older runs lack policy_kl)."""
-        curves = [curve_of(_table(c), metric, c) for c in self.csvs if metric in _columns(c)]
+        tables = [(c, _table(c)) for c in self.csvs]
+        curves = [curve_of(table, metric, c) for c, table in tables if metric in table.dtype.names]
         return [c for c in curves if len(c[0])]
 
     def final(self, metric: str, fraction: float = 0.1, upto: int | None = None) -> tuple[float, float, int]:
