@@ -8,6 +8,8 @@ device and one seed the state is exactly the learner's own.
 
 from __future__ import annotations
 
+import functools
+
 import jax
 import jax.numpy as jnp
 from jax.sharding import NamedSharding
@@ -140,10 +142,14 @@ class Lifted:
         return jax.tree.map(lambda x: jax.ShapeDtypeStruct(x.shape, x.dtype, sharding=where), shapes)
 
     def abstract(self):
-        """Shapes and dtypes of `init()` (for restoring a checkpoint) without computing it."""
-        if self.devices == 1:
-            return jax.eval_shape(self._init_device, 0)
-        return jax.eval_shape(jax.vmap(self._init_device), jnp.arange(self.devices))
+        """Shapes and dtypes of `init()` (for restoring a checkpoint) without computing it: one
+        lane's init traced, its key, device and variant as traced as under vmap, with the axes
+        that vmap adds to every leaf (devices, then seeds). Tracing the vmapped init instead
+        walks the environments' reset through the batching rules too: 17 s against 10 s for the
+        MLP on centipede_20 on a 2-core CPU, paid at every resume."""
+        lane = jax.eval_shape(self.learner.init, jax.random.PRNGKey(0), jnp.int32(0), jnp.int32(0))
+        lead = (self.devices,) * (self.devices > 1) + (len(self.seeds),) * (len(self.seeds) > 1)
+        return jax.tree.map(lambda x: jax.ShapeDtypeStruct(lead + x.shape, x.dtype, weak_type=x.weak_type), lane)
 
     def update(self):
         """The jitted update of the whole state; metrics come back with the device axis removed."""
@@ -175,11 +181,18 @@ class Lifted:
         if len(parts) == 1:
             return self.place(parts[0])
         axis = 0 if self.devices == 1 else 1
-        return self.place(jax.tree.map(lambda *xs: jnp.stack(xs, axis), *parts))
+        return self.place(_stacked(parts, axis))
 
     def replica(self, tree):
         """One device's copy of a replicated part of the state (parameters, normaliser)."""
         return tree if self.devices == 1 else jax.tree.map(lambda x: x[0], tree)
+
+
+@functools.partial(jax.jit, static_argnums=1)
+def _stacked(parts: list, axis: int):
+    """The parts' leaves stacked along `axis`, in one program: stacked one by one, a restored
+    state's 700-odd leaves each dispatch (and compile) a stack of their own."""
+    return jax.tree.map(lambda *xs: jnp.stack(xs, axis), *parts)
 
 
 def _take(x, i: int, axis: int):

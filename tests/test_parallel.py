@@ -4,6 +4,7 @@ The device test runs in a child process: the device count of a JAX process is fi
 starts, and the rest of the suite runs on one device.
 """
 
+import dataclasses
 import faulthandler
 import os
 import pathlib
@@ -133,6 +134,36 @@ def test_a_topology_sweep_trains_each_lane_as_that_graph_alone(kind, sweep, td3)
         for a, b in zip(lanes[v], jax.tree.leaves(single.params), strict=True):  # float32 rounding under vmap
             np.testing.assert_allclose(a, b, rtol=2e-3, atol=2e-4)
     assert max(float(np.abs(a - b).max()) for a, b in zip(*lanes, strict=True)) > 1e-3
+
+
+def _shapes(tree):
+    return jax.tree.structure(tree), [(x.shape, x.dtype, x.weak_type) for x in jax.tree.leaves(tree)]
+
+
+def _vmapped_shapes(runner: Lifted):
+    """What `Lifted.abstract` stands for: the shapes of the vmapped init, traced whole."""
+    if runner.devices == 1:
+        return jax.eval_shape(runner._init_device, 0)
+    return jax.eval_shape(jax.vmap(runner._init_device), jnp.arange(runner.devices))
+
+
+@pytest.mark.parametrize(
+    "make, seeds, variants",
+    [
+        (lambda: _bandit_ppo(1, num_envs=8), [0], None),
+        (lambda: _bandit_ppo(1, num_envs=8), [0, 1, 2], None),
+        (lambda: _bandit_snowflake(sweep=((), ("encoder",))), [1, 1], [0, 1]),
+        (lambda: _bandit_graphs("smp", sweep=("star", "line"), td3=True), [1, 1], [0, 1]),
+    ],
+    ids=["ppo-one-seed", "ppo-three-seeds", "frozen-sweep", "td3-topology-sweep"],
+)
+def test_abstract_state_is_the_vmapped_inits(make, seeds, variants):
+    """One lane's init traced, with the lanes' axis added, has the vmapped init's tree, shapes,
+    dtypes and weak types (a mismatch would restore a checkpoint wrongly or compile the update
+    twice); the state `init` builds has them too."""
+    runner = Lifted(make(), seeds=seeds, devices=1, variants=variants)
+    assert _shapes(runner.abstract()) == _shapes(_vmapped_shapes(runner))
+    assert _shapes(runner.abstract()) == _shapes(runner.init())
 
 
 def test_a_topology_sweeps_spec_stacks_each_topologys_rows():
@@ -289,6 +320,7 @@ def _child(out: pathlib.Path) -> None:
     # PPO over two devices x two seeds learns the bandit, and the replicas stay identical.
     runner = Lifted(_bandit_ppo(2, num_envs=16), seeds=[0, 1], devices=2)
     state, update = runner.init(), runner.update()
+    assert _shapes(runner.abstract()) == _shapes(_vmapped_shapes(runner)) == _shapes(state)
     for _ in range(60):
         state, metrics = settled(update(state))
     for x in jax.tree.leaves(state.params):
@@ -305,6 +337,13 @@ def _child(out: pathlib.Path) -> None:
     returns = evaluate.evaluate_run(out / "run", ["cheetah_2_back"], 2, False, 10, 0)
     assert np.isfinite(returns["cheetah_2_back"]).all()
     np.save(out / "returns.npy", returns["cheetah_2_back"])
+    # Two seeds on two devices resume as saved: restored seed by seed, stacked, placed on both.
+    two = dataclasses.replace(tiny_config(), seeds=2)
+    saved = train.run(two, out / "two", resume=False)
+    resumed = train.run(train.checkpoint.read_config(out / "two"), out / "two", resume=True)
+    for a, b in zip(jax.tree.leaves(saved.params), jax.tree.leaves(resumed.params), strict=True):
+        assert a.shape[:2] == (2, 2)
+        np.testing.assert_array_equal(a, b)
     (out / "ok").write_text("ok")
 
 
