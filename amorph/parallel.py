@@ -143,10 +143,10 @@ class Lifted:
 
     def abstract(self):
         """Shapes and dtypes of `init()` (for restoring a checkpoint) without computing it: one
-        lane's init traced, its key, device and variant as traced as under vmap, with the axes
+        lane's init traced (its key, device and variant abstract, as under vmap), with the axes
         that vmap adds to every leaf (devices, then seeds). Tracing the vmapped init instead
-        walks the environments' reset through the batching rules too: 17 s against 10 s for the
-        MLP on centipede_20 on a 2-core CPU, paid at every resume."""
+        walks the environments' reset through the batching rules too: 13-17 s against 7.5 s for
+        the MLP on centipede_20 on a 2-core CPU, paid at every resume (bench/RESULTS.md)."""
         lane = jax.eval_shape(self.learner.init, jax.random.PRNGKey(0), jnp.int32(0), jnp.int32(0))
         lead = (self.devices,) * (self.devices > 1) + (len(self.seeds),) * (len(self.seeds) > 1)
         return jax.tree.map(lambda x: jax.ShapeDtypeStruct(lead + x.shape, x.dtype, weak_type=x.weak_type), lane)
