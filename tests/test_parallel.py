@@ -162,8 +162,7 @@ def test_abstract_state_is_the_vmapped_inits(make, seeds, variants):
     dtypes and weak types (a mismatch would restore a checkpoint wrongly or compile the update
     twice); the state `init` builds has them too."""
     runner = Lifted(make(), seeds=seeds, devices=1, variants=variants)
-    assert _shapes(runner.abstract()) == _shapes(_vmapped_shapes(runner))
-    assert _shapes(runner.abstract()) == _shapes(runner.init())
+    assert _shapes(runner.abstract()) == _shapes(_vmapped_shapes(runner)) == _shapes(runner.init())
 
 
 def test_a_topology_sweeps_spec_stacks_each_topologys_rows():
