@@ -32,7 +32,7 @@ import jax  # noqa: E402
 import numpy as np  # noqa: E402
 
 import envs  # noqa: E402
-from amorph import checkpoint  # noqa: E402
+from amorph import checkpoint, programs  # noqa: E402
 from amorph import config as config_lib
 from amorph.algos.ppo import PPO  # noqa: E402
 from amorph.algos.td3 import TD3  # noqa: E402
@@ -88,11 +88,15 @@ class _Kept:
     def __init__(self, config: config_lib.Config):
         self.runner = lifted(config)
         self.compiled = None  # the update compiled for the placed state, once a run has it
+        models = [m.mj_model for m in self.runner.learner.env.morphologies]
+        # one device's update is exported and kept for the next process (amorph.programs)
+        self.key = programs.key(config.to_json(), models, pathlib.Path(__file__)) if config.devices == 1 else None
+        self.program = programs.stored(self.key) if self.key else None
         self._abstract = None
 
     def abstract(self):
         if self._abstract is None:
-            self._abstract = self.runner.abstract()
+            self._abstract = self.program.abstract if self.program else self.runner.abstract()
         return self._abstract
 
 
@@ -137,7 +141,7 @@ def _compile_update_meanwhile(held: _Kept, like) -> concurrent.futures.Future:
     traced once, not again on its first call (23 s of tracing for Snowflake on centipede_20, 3
     seeds); it also lands in the persistent compilation cache. `like`: the state's shapes where
     known (None: traced in the thread). A program an earlier run of this config compiled is
-    taken as it is."""
+    taken as it is; an update an earlier process exported (`amorph.programs`) is read back, not traced."""
     if held.compiled is not None:
         done = concurrent.futures.Future()
         done.set_result(held.compiled)
@@ -146,7 +150,18 @@ def _compile_update_meanwhile(held: _Kept, like) -> concurrent.futures.Future:
     runner = held.runner
 
     def compile_update():  # for the state as `place` puts it
-        return runner.update().lower(runner.placed(held.abstract() if like is None else like)).compile()
+        if held.program is None:
+            shapes = held.abstract() if like is None else like
+            if held.key is not None:
+                try:
+                    held.program = programs.export(runner.update(), runner.placed(shapes))
+                except Exception as err:  # noqa: BLE001 (a head start only: the update is jitted as it is)
+                    print(f"(the update cannot be exported for the next run, it is jitted as it is: {err})", flush=True)
+                else:
+                    programs.keep(held.key, held.program)
+            if held.program is None:
+                return runner.update().lower(runner.placed(shapes)).compile()
+        return programs.caller(held.program).lower(runner.placed(held.program.abstract)).compile()
 
     future = pool.submit(compile_update)
     pool.shutdown(wait=False)

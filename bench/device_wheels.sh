@@ -8,7 +8,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 packages="mujoco mujoco-core mujoco-mjx brax flax optax chex orbax-checkpoint tensorboardX etils trimesh glfw
-  treescope humanize simplejson aiofiles prometheus-client jaxopt ml-collections toolz msgpack"
+  treescope humanize simplejson aiofiles prometheus-client jaxopt ml-collections toolz msgpack flatbuffers"
 pins=""
 for p in $packages; do
     version=$(python3 -m pip show "$p" 2>/dev/null | awk '/^Version:/{print $2}')

@@ -1,0 +1,143 @@
+"""A run's traced update kept on disk, so that its next process starts without tracing it.
+
+JAX's persistent compilation cache keeps compiled programs, but it is keyed by the traced
+program: a resume must first trace the state's shapes and the whole update before it can look
+the update up. For the MLP on centipede_20 (3 seeds x 256 environments) that is 25 s of a 40 s
+resume on a 2-core CPU (bench/RESULTS.md), paid again by every call of a job split over calls.
+
+Here the update of a one-device run is exported (`jax.export`: its StableHLO, 0.5 MB for that
+run) with the shapes of the state it takes, under a key of everything it was traced from: the
+run's config, the source of amorph, envs and train.py, each morphology's MuJoCo model as compiled
+(its MJB bytes), the versions of the libraries that build it, the platform, the device count and
+XLA_FLAGS. A change to any of them is a new key and a fresh trace. The next process reads the
+program back in milliseconds, and compiling it finds the executable in the persistent cache.
+
+The export takes the state as its flat list of leaves (amorph's, MJX's and brax's pytree nodes
+need no serialization rules of their own) and `caller` puts the tree back around it. Runs over
+several devices (shard_map) are traced as before. The store is a folder in JAX's compilation
+cache directory (`STORE`), written atomically, keeping the newest `KEEP` programs; deleting it
+loses nothing but start-up time. A program that cannot be read, or is refused, is traced anew.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.metadata
+import os
+import pathlib
+import pickle
+import tempfile
+from collections.abc import Callable
+from typing import NamedTuple
+
+import jax
+import mujoco
+import numpy as np
+
+STORE = "amorph-updates"
+KEEP = 16  # programs kept (an update's StableHLO is well under a few MB)
+_LIBRARIES = ("jax", "jaxlib", "mujoco", "mujoco-mjx", "brax", "flax", "optax", "chex")
+_SOURCES = ("amorph", "envs")  # packages whose code builds the update, beside train.py
+
+
+class Program(NamedTuple):
+    """An exported update and the (unplaced) shapes of the state it takes."""
+
+    exported: jax.export.Exported  # takes and returns the state as its list of leaves
+    abstract: object  # the state's tree of jax.ShapeDtypeStruct
+
+
+def _digest_files(h, root: pathlib.Path) -> None:
+    for path in sorted(root.rglob("*.py")):
+        h.update(str(path.relative_to(root)).encode())
+        h.update(path.read_bytes())
+
+
+def _mjb(model: mujoco.MjModel) -> bytes:
+    buffer = np.empty(mujoco.mj_sizeModel(model), np.uint8)
+    mujoco.mj_saveModel(model, None, buffer)
+    return buffer.tobytes()
+
+
+def key(config_json: str, models: list[mujoco.MjModel], entry: pathlib.Path) -> str:
+    """The key of an update traced from `config_json` (the run's config, devices resolved) over
+    `models` (its morphologies' MuJoCo models) by `entry` (train.py) and the packages' code."""
+    h = hashlib.sha256(config_json.encode())
+    for name in _SOURCES:
+        _digest_files(h, pathlib.Path(__import__(name).__file__).parent)
+    h.update(pathlib.Path(entry).read_bytes())
+    for model in models:
+        h.update(hashlib.sha256(_mjb(model)).digest())
+    for lib in _LIBRARIES:
+        try:
+            h.update(f"{lib}={importlib.metadata.version(lib)}".encode())
+        except importlib.metadata.PackageNotFoundError:
+            h.update(f"{lib}=none".encode())
+    h.update(f"{jax.default_backend()}|{jax.local_device_count()}|{os.environ.get('XLA_FLAGS', '')}".encode())
+    return h.hexdigest()[:32]
+
+
+def export(update: Callable, placed) -> Program:
+    """`update` (state -> (state, metrics)) exported for a state shaped and placed as `placed`."""
+    leaves, treedef = jax.tree.flatten(placed)
+
+    def flat(leaves):
+        new, metrics = update(jax.tree.unflatten(treedef, leaves))
+        return jax.tree.leaves(new), metrics
+
+    exported = jax.export.export(jax.jit(flat))(leaves)
+    shapes = [jax.ShapeDtypeStruct(x.shape, x.dtype, weak_type=x.weak_type) for x in leaves]
+    return Program(exported, jax.tree.unflatten(treedef, shapes))
+
+
+def caller(program: Program):
+    """The jitted update of `program`, taking and donating the state as a tree."""
+    treedef = jax.tree.structure(program.abstract)
+
+    def update(state):
+        leaves, metrics = program.exported.call(jax.tree.leaves(state))
+        return jax.tree.unflatten(treedef, leaves), metrics
+
+    return jax.jit(update, donate_argnums=0)
+
+
+def _folder() -> pathlib.Path | None:
+    cache = jax.config.jax_compilation_cache_dir
+    return pathlib.Path(cache) / STORE if cache else None
+
+
+def stored(name: str) -> Program | None:
+    """The program kept under `name`, or None where there is none (or it cannot be read)."""
+    folder = _folder()
+    path = None if folder is None else folder / f"{name}.pkl"
+    if path is None or not path.is_file():
+        return None
+    try:
+        shapes, treedef, serialized = pickle.loads(path.read_bytes())
+        program = Program(jax.export.deserialize(serialized), jax.tree.unflatten(treedef, shapes))
+    except Exception as err:  # noqa: BLE001 (a torn or foreign file: trace instead)
+        print(f"(the kept update {path} cannot be read, it is traced anew: {err})", flush=True)
+        return None
+    os.utime(path)  # used: the newest, the last to be dropped
+    return program
+
+
+def keep(name: str, program: Program) -> None:
+    """Write `program` under `name`, atomically, and drop all but the newest KEEP programs."""
+    folder = _folder()
+    if folder is None:
+        return
+    try:
+        shapes, treedef = jax.tree.flatten(program.abstract)
+        blob = pickle.dumps((shapes, treedef, program.exported.serialize()), protocol=pickle.HIGHEST_PROTOCOL)
+    except Exception as err:  # noqa: BLE001 (only a head start for the next process)
+        print(f"(the traced update cannot be kept for the next run, which traces it anew: {err})", flush=True)
+        return
+    folder.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp")
+    with os.fdopen(fd, "wb") as f:
+        f.write(blob)
+    os.replace(tmp, folder / f"{name}.pkl")
+    kept = sorted(folder.glob("*.pkl"), key=lambda p: p.stat().st_mtime, reverse=True)
+    for old in kept[KEEP:]:
+        old.unlink(missing_ok=True)

@@ -1,0 +1,105 @@
+"""The traced update kept across processes (amorph.programs): read back, not traced, and the same."""
+
+import copy
+import dataclasses
+import os
+import pathlib
+import pickle
+import shutil
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from conftest import tiny_config
+
+import train
+from amorph import checkpoint, programs
+from amorph.parallel import Lifted
+from envs import morphology
+
+TINY = tiny_config()
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+
+
+def _resume(run_dir: pathlib.Path, **kwargs):
+    train.kept.cache_clear()  # as a new process would: nothing of the last run held
+    return train.run(checkpoint.read_config(run_dir), run_dir, resume=True, **kwargs)
+
+
+def _kept_file(config) -> pathlib.Path:
+    name = train.kept(train.resolve_devices(config)).key
+    return pathlib.Path(jax.config.jax_compilation_cache_dir) / programs.STORE / f"{name}.pkl"
+
+
+def _refuse(*args, **kwargs):
+    raise RuntimeError("refused here")
+
+
+def test_a_resume_reads_the_kept_update_and_trains_as_the_jitted_one(tmp_path, monkeypatch, capsys):
+    """A run keeps its exported update; a resume in a new process reads it back (neither the
+    state's shapes nor the update traced) and trains bit for bit as a resume that jits the update
+    as it is, environments and all."""
+    config = dataclasses.replace(TINY, seed=11)  # a key of its own: kept by this test's first run
+    train.run(config, tmp_path / "read", resume=False, max_updates=1)
+    assert _kept_file(config).is_file()
+    shutil.copytree(tmp_path / "read", tmp_path / "jitted")
+    capsys.readouterr()
+    with monkeypatch.context() as m:
+        m.setattr(Lifted, "abstract", _refuse)
+        m.setattr(programs, "export", _refuse)
+        read = _resume(tmp_path / "read", max_updates=1)
+    assert "compiles anew" not in capsys.readouterr().out
+    with monkeypatch.context() as m:
+        m.setattr(programs, "stored", lambda name: None)
+        m.setattr(programs, "export", _refuse)
+        jitted = _resume(tmp_path / "jitted", max_updates=1)
+    assert "cannot be exported for the next run, it is jitted as it is: refused here" in capsys.readouterr().out
+    assert int(read.update) == int(jitted.update) == 2
+    for a, b in zip(jax.tree.leaves(read), jax.tree.leaves(jitted), strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_a_kept_update_that_cannot_be_read_is_traced_anew(tmp_path, capsys):
+    config = dataclasses.replace(TINY, seed=12)
+    train.run(config, tmp_path / "run", resume=False, max_updates=1)
+    path = _kept_file(config)
+    path.write_bytes(b"torn")
+    resumed = _resume(tmp_path / "run", max_updates=1)
+    assert int(resumed.update) == 2
+    assert f"(the kept update {path} cannot be read, it is traced anew" in capsys.readouterr().out
+    assert programs.stored(path.stem) is not None  # kept again by the resume
+
+
+def test_the_key_follows_the_config_the_models_and_the_code(tmp_path):
+    models = [morphology.load("cheetah_2_back").mj_model]
+    entry = ROOT / "train.py"
+    name = programs.key(TINY.to_json(), models, entry)
+    assert name == programs.key(TINY.to_json(), models, entry)
+    assert name != programs.key(dataclasses.replace(TINY, seed=1).to_json(), models, entry)
+    heavier = copy.deepcopy(models[0])
+    heavier.body_mass[1] += 0.5
+    assert name != programs.key(TINY.to_json(), [heavier], entry)
+    edited = tmp_path / "train.py"
+    edited.write_bytes(entry.read_bytes() + b"\n# edited\n")
+    assert name != programs.key(TINY.to_json(), models, edited)
+
+
+def test_kept_programs_round_trip_and_only_the_newest_stay(tmp_path, monkeypatch):
+    """export -> keep -> stored -> caller computes what the function does, donating its input;
+    the store keeps the newest KEEP programs."""
+    monkeypatch.setattr(programs, "_folder", lambda: tmp_path)
+    x = jax.ShapeDtypeStruct((3,), jnp.float32)
+    program = programs.export(lambda s: ({"v": 2 * s["v"]}, {"sum": s["v"].sum()}), {"v": x})
+    for i in range(programs.KEEP + 2):  # older programs first
+        programs.keep(f"p{i}", program)
+        os.utime(tmp_path / f"p{i}.pkl", (i, i))
+    programs.keep("newest", program)
+    names = {p.stem for p in tmp_path.glob("*.pkl")}
+    assert len(names) == programs.KEEP and "newest" in names and "p0" not in names and "p1" not in names
+    back = programs.stored("newest")
+    assert pickle.loads((tmp_path / "newest.pkl").read_bytes())[0] == [x]
+    state = {"v": jnp.arange(3.0)}
+    new, metrics = programs.caller(back)(state)
+    np.testing.assert_array_equal(new["v"], [0.0, 2.0, 4.0])
+    assert float(metrics["sum"]) == 3.0 and state["v"].is_deleted()
+    assert programs.stored("absent") is None
