@@ -90,7 +90,8 @@ class _Kept:
         self.compiled = None  # the update compiled for the placed state, once a run has it
         models = [m.mj_model for m in self.runner.learner.env.morphologies]
         # one device's update is exported and kept for the next process (amorph.programs)
-        self.key = programs.key(config.to_json(), models, pathlib.Path(__file__)) if config.devices == 1 else None
+        keeps = config.devices == 1 and programs.enabled()
+        self.key = programs.key(config.to_json(), models, pathlib.Path(__file__)) if keeps else None
         self.program = programs.stored(self.key) if self.key else None
         self._abstract = None
 

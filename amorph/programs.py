@@ -2,8 +2,9 @@
 
 JAX's persistent compilation cache keeps compiled programs, but it is keyed by the traced
 program: a resume must first trace the state's shapes and the whole update before it can look
-the update up. For the MLP on centipede_20 (3 seeds x 256 environments) that is 25 s of a 40 s
-resume on a 2-core CPU (bench/RESULTS.md), paid again by every call of a job split over calls.
+the update up. For the MLP on centipede_20 (3 seeds x 256 environments) on a 2-core CPU that took
+a resume's start-up to 29-31 s, against 5-6 s with the update kept (bench/RESULTS.md), and it was
+paid again by every call of a job split over calls.
 
 Here the update of a one-device run is exported (`jax.export`: its StableHLO, 0.5 MB for that
 run) with the shapes of the state it takes, under a key of everything it was traced from: the
@@ -17,6 +18,7 @@ need no serialization rules of their own) and `caller` puts the tree back around
 several devices (shard_map) are traced as before. The store is a folder in JAX's compilation
 cache directory (`STORE`), written atomically, keeping the newest `KEEP` programs; deleting it
 loses nothing but start-up time. A program that cannot be read, or is refused, is traced anew.
+`AMORPH_KEEP_UPDATE=0` in the environment turns all of this off: the update is jitted as it is.
 """
 
 from __future__ import annotations
@@ -38,6 +40,10 @@ STORE = "amorph-updates"
 KEEP = 16  # programs kept (an update's StableHLO is well under a few MB)
 _LIBRARIES = ("jax", "jaxlib", "mujoco", "mujoco-mjx", "brax", "flax", "optax", "chex")
 _SOURCES = ("amorph", "envs")  # packages whose code builds the update, beside train.py
+
+
+def enabled() -> bool:
+    return os.environ.get("AMORPH_KEEP_UPDATE", "1") != "0"
 
 
 class Program(NamedTuple):
@@ -118,7 +124,10 @@ def stored(name: str) -> Program | None:
     except Exception as err:  # noqa: BLE001 (a torn or foreign file: trace instead)
         print(f"(the kept update {path} cannot be read, it is traced anew: {err})", flush=True)
         return None
-    os.utime(path)  # used: the newest, the last to be dropped
+    try:
+        os.utime(path)  # used: the newest, the last to be dropped
+    except OSError:  # dropped meanwhile by another process's keep: read all the same
+        pass
     return program
 
 
@@ -138,6 +147,13 @@ def keep(name: str, program: Program) -> None:
     with os.fdopen(fd, "wb") as f:
         f.write(blob)
     os.replace(tmp, folder / f"{name}.pkl")
-    kept = sorted(folder.glob("*.pkl"), key=lambda p: p.stat().st_mtime, reverse=True)
+    kept = sorted(folder.glob("*.pkl"), key=_mtime, reverse=True)
     for old in kept[KEEP:]:
         old.unlink(missing_ok=True)
+
+
+def _mtime(path: pathlib.Path) -> float:
+    try:
+        return path.stat().st_mtime
+    except OSError:  # dropped meanwhile by another process (the test suite's workers share a store)
+        return 0.0

@@ -59,6 +59,16 @@ def test_a_resume_reads_the_kept_update_and_trains_as_the_jitted_one(tmp_path, m
         np.testing.assert_array_equal(a, b)
 
 
+def test_the_update_is_jitted_as_it_is_where_keeping_is_off_or_the_run_spans_devices(monkeypatch):
+    assert train.kept(train.resolve_devices(TINY)).key is not None
+    monkeypatch.setenv("AMORPH_KEEP_UPDATE", "0")
+    train.kept.cache_clear()
+    assert train.kept(train.resolve_devices(TINY)).key is None
+    monkeypatch.delenv("AMORPH_KEEP_UPDATE")
+    train.kept.cache_clear()
+    assert train._Kept(dataclasses.replace(TINY, devices=2)).key is None  # shard_map: traced as before
+
+
 def test_a_kept_update_that_cannot_be_read_is_traced_anew(tmp_path, capsys):
     config = dataclasses.replace(TINY, seed=12)
     train.run(config, tmp_path / "run", resume=False, max_updates=1)
