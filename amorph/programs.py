@@ -9,9 +9,10 @@ paid again by every call of a job split over calls.
 Here the update of a one-device run is exported (`jax.export`: its StableHLO, 0.5 MB for that
 run) with the shapes of the state it takes, under a key of everything it was traced from: the
 run's config, the source of amorph, envs and train.py, each morphology's MuJoCo model as compiled
-(its MJB bytes), the versions of the libraries that build it, the platform, the device count and
-XLA_FLAGS. A change to any of them is a new key and a fresh trace. The next process reads the
-program back in milliseconds, and compiling it finds the executable in the persistent cache.
+(its MJB bytes), the versions of the libraries that build it, the platform, the device count,
+XLA_FLAGS and the JAX settings that change a trace (x64, matmul precision, PRNG). A change to any
+of them is a new key and a fresh trace. The next process reads the program back in milliseconds,
+and compiling it finds the executable in the persistent cache.
 
 The export takes the state as its flat list of leaves (amorph's, MJX's and brax's pytree nodes
 need no serialization rules of their own) and `caller` puts the tree back around it. Runs over
@@ -29,6 +30,7 @@ import os
 import pathlib
 import pickle
 import tempfile
+import time
 from collections.abc import Callable
 from typing import NamedTuple
 
@@ -40,6 +42,13 @@ STORE = "amorph-updates"
 KEEP = 16  # programs kept (an update's StableHLO is well under a few MB)
 _LIBRARIES = ("jax", "jaxlib", "mujoco", "mujoco-mjx", "brax", "flax", "optax", "chex")
 _SOURCES = ("amorph", "envs")  # packages whose code builds the update, beside train.py
+# JAX settings that change what a trace produces (dtypes, random bits, matmul precision)
+_JAX_SETTINGS = (
+    "jax_enable_x64",
+    "jax_default_matmul_precision",
+    "jax_default_prng_impl",
+    "jax_threefry_partitionable",
+)
 
 
 def enabled() -> bool:
@@ -80,6 +89,7 @@ def key(config_json: str, models: list[mujoco.MjModel], entry: pathlib.Path) -> 
         except importlib.metadata.PackageNotFoundError:
             h.update(f"{lib}=none".encode())
     h.update(f"{jax.default_backend()}|{jax.local_device_count()}|{os.environ.get('XLA_FLAGS', '')}".encode())
+    h.update(repr([getattr(jax.config, name, None) for name in _JAX_SETTINGS]).encode())
     return h.hexdigest()[:32]
 
 
@@ -148,7 +158,8 @@ def keep(name: str, program: Program) -> None:
         f.write(blob)
     os.replace(tmp, folder / f"{name}.pkl")
     kept = sorted(folder.glob("*.pkl"), key=_mtime, reverse=True)
-    for old in kept[KEEP:]:
+    torn = [p for p in folder.glob("*.tmp") if time.time() - _mtime(p) > 3600]  # a writer killed mid-write
+    for old in kept[KEEP:] + torn:
         old.unlink(missing_ok=True)
 
 

@@ -80,7 +80,7 @@ def test_a_kept_update_that_cannot_be_read_is_traced_anew(tmp_path, capsys):
     assert programs.stored(path.stem) is not None  # kept again by the resume
 
 
-def test_the_key_follows_the_config_the_models_and_the_code(tmp_path):
+def test_the_key_follows_the_config_the_models_the_code_and_jax_settings(tmp_path):
     models = [morphology.load("cheetah_2_back").mj_model]
     entry = ROOT / "train.py"
     name = programs.key(TINY.to_json(), models, entry)
@@ -92,20 +92,26 @@ def test_the_key_follows_the_config_the_models_and_the_code(tmp_path):
     edited = tmp_path / "train.py"
     edited.write_bytes(entry.read_bytes() + b"\n# edited\n")
     assert name != programs.key(TINY.to_json(), models, edited)
+    with jax.default_matmul_precision("highest"):
+        assert name != programs.key(TINY.to_json(), models, entry)
 
 
 def test_kept_programs_round_trip_and_only_the_newest_stay(tmp_path, monkeypatch):
     """export -> keep -> stored -> caller computes what the function does, donating its input;
-    the store keeps the newest KEEP programs."""
+    the store keeps the newest KEEP programs and sweeps away files that a killed writer left."""
     monkeypatch.setattr(programs, "_folder", lambda: tmp_path)
     x = jax.ShapeDtypeStruct((3,), jnp.float32)
     program = programs.export(lambda s: ({"v": 2 * s["v"]}, {"sum": s["v"].sum()}), {"v": x})
+    (tmp_path / "torn.tmp").write_bytes(b"half")
+    os.utime(tmp_path / "torn.tmp", (0, 0))  # left by a writer killed long ago
+    (tmp_path / "writing.tmp").write_bytes(b"half")  # another process's, being written now
     for i in range(programs.KEEP + 2):  # older programs first
         programs.keep(f"p{i}", program)
         os.utime(tmp_path / f"p{i}.pkl", (i, i))
     programs.keep("newest", program)
     names = {p.stem for p in tmp_path.glob("*.pkl")}
     assert len(names) == programs.KEEP and "newest" in names and "p0" not in names and "p1" not in names
+    assert [p.name for p in tmp_path.glob("*.tmp")] == ["writing.tmp"]
     back = programs.stored("newest")
     assert pickle.loads((tmp_path / "newest.pkl").read_bytes())[0] == [x]
     state = {"v": jnp.arange(3.0)}
