@@ -152,11 +152,15 @@ def keep(name: str, program: Program) -> None:
     except Exception as err:  # noqa: BLE001 (only a head start for the next process)
         print(f"(the traced update cannot be kept for the next run, which traces it anew: {err})", flush=True)
         return
-    folder.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp")
-    with os.fdopen(fd, "wb") as f:
-        f.write(blob)
-    os.replace(tmp, folder / f"{name}.pkl")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp")
+        with os.fdopen(fd, "wb") as f:
+            f.write(blob)
+        os.replace(tmp, folder / f"{name}.pkl")
+    except OSError as err:  # a full or read-only disk: the run goes on, the next one traces
+        print(f"(the traced update cannot be written to {folder}, the next run traces it anew: {err})", flush=True)
+        return
     kept = sorted(folder.glob("*.pkl"), key=_mtime, reverse=True)
     torn = [p for p in folder.glob("*.tmp") if time.time() - _mtime(p) > 3600]  # a writer killed mid-write
     for old in kept[KEEP:] + torn:

@@ -119,3 +119,12 @@ def test_kept_programs_round_trip_and_only_the_newest_stay(tmp_path, monkeypatch
     np.testing.assert_array_equal(new["v"], [0.0, 2.0, 4.0])
     assert float(metrics["sum"]) == 3.0 and state["v"].is_deleted()
     assert programs.stored("absent") is None
+
+
+def test_a_store_that_cannot_be_written_loses_only_the_head_start(tmp_path, monkeypatch, capsys):
+    blocked = tmp_path / "file"
+    blocked.write_text("not a folder")
+    monkeypatch.setattr(programs, "_folder", lambda: blocked / "store")
+    x = jax.ShapeDtypeStruct((2,), jnp.float32)
+    programs.keep("p", programs.export(lambda s: (s, {}), x))
+    assert "cannot be written to" in capsys.readouterr().out and programs.stored("p") is None
