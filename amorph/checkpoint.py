@@ -34,12 +34,18 @@ from flax import serialization
 from amorph.config import Config
 
 
+def write_atomically(path: pathlib.Path, data: bytes) -> None:
+    """`data` as the file `path` (its folder made if need be): written beside it under a
+    `.tmp` name and renamed, so a reader sees the old file or the whole new one, never a part."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=f"{path.suffix}.tmp")
+    with os.fdopen(fd, "wb") as f:
+        f.write(data)
+    os.replace(tmp, path)
+
+
 def write_config(run_dir: pathlib.Path, config: Config) -> None:
-    run_dir.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=run_dir, suffix=".json.tmp")
-    with os.fdopen(fd, "w") as f:
-        f.write(config.to_json())
-    os.replace(tmp, run_dir / "config.json")
+    write_atomically(pathlib.Path(run_dir) / "config.json", config.to_json().encode())
 
 
 def read_config(run_dir: pathlib.Path) -> Config:
@@ -139,13 +145,9 @@ def latest_export(run_dir: pathlib.Path) -> pathlib.Path | None:
 def save_portable(run_dir: pathlib.Path, step: int, state) -> pathlib.Path:
     """Write the learner part of `state` (atomically) as update `step`; keeps the newest two."""
     folder = portable_dir(run_dir)
-    folder.mkdir(parents=True, exist_ok=True)
     data = serialization.msgpack_serialize(serialization.to_state_dict(jax.device_get(_portable_fields(state))))
-    fd, tmp = tempfile.mkstemp(dir=folder, suffix=".msgpack.tmp")
-    with os.fdopen(fd, "wb") as f:
-        f.write(data)
     path = folder / f"{step}.msgpack"
-    os.replace(tmp, path)
+    write_atomically(path, data)
     exports = _exports(folder)
     for old in sorted(exports)[:-_KEEP_PORTABLE]:
         exports[old].unlink()

@@ -29,7 +29,6 @@ import importlib.metadata
 import os
 import pathlib
 import pickle
-import tempfile
 import time
 from collections.abc import Callable
 from typing import NamedTuple
@@ -37,6 +36,8 @@ from typing import NamedTuple
 import jax
 import mujoco
 import numpy as np
+
+from amorph import checkpoint
 
 STORE = "amorph-updates"
 KEEP = 16  # programs kept (an update's StableHLO is well under a few MB)
@@ -153,11 +154,7 @@ def keep(name: str, program: Program) -> None:
         print(f"(the traced update cannot be kept for the next run, which traces it anew: {err})", flush=True)
         return
     try:
-        folder.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp")
-        with os.fdopen(fd, "wb") as f:
-            f.write(blob)
-        os.replace(tmp, folder / f"{name}.pkl")
+        checkpoint.write_atomically(folder / f"{name}.pkl", blob)
     except OSError as err:  # a full or read-only disk: the run goes on, the next one traces
         print(f"(the traced update cannot be written to {folder}, the next run traces it anew: {err})", flush=True)
         return
