@@ -93,7 +93,28 @@ class _Kept:
         keeps = config.devices == 1 and programs.enabled()
         self.key = programs.key(config.to_json(), models, pathlib.Path(__file__)) if keeps else None
         self.program = programs.stored(self.key) if self.key else None
+        self._starts = None  # the environments' reset, from the kept program where there is one
         self._abstract = None
+
+    def starts(self):
+        """The lanes' environment reset for `Lifted.init`: the program an earlier process kept for
+        this config (read back, not traced: 21 s of tracing for the MLP on centipede_20, 3 seeds,
+        on a 2-core CPU), else `Lifted.starts()` exported now and kept; jitted as it is where
+        nothing is kept (several devices, the store turned off) or the export fails."""
+        if self._starts is None:
+            self._starts = self.runner.starts()
+            name = f"{self.key}-starts"
+            program = programs.stored(name) if self.key else None
+            if self.key and program is None:
+                try:
+                    program = programs.export_starts(self._starts, self.runner.reset_keys())
+                except Exception as err:  # noqa: BLE001 (a head start only: the reset is jitted as it is)
+                    print(f"(the reset cannot be exported for the next run, it is jitted as it is: {err})", flush=True)
+                else:
+                    programs.keep(name, program)
+            if program is not None:
+                self._starts = programs.starter(program)
+        return self._starts
 
     def abstract(self):
         if self._abstract is None:
@@ -229,9 +250,9 @@ def run(
     like = held.abstract() if resume else None
     warming = _compile_update_meanwhile(held, like)
     if resume:
-        state = _restore(runner, managers, dirs, like)
+        state = _restore(runner, managers, dirs, like, held.starts)
     else:
-        state = runner.init()
+        state = runner.init(held.starts())
         checkpoint.write_config(run_dir, config)
         if config.lanes > 1:
             for i, d in enumerate(dirs):
@@ -366,15 +387,16 @@ class _StopRequest:
                 signal.signal(sig, handler)
 
 
-def _restore(runner, managers, dirs, like):
+def _restore(runner, managers, dirs, like, starts=None):
     """The newest saved state: the whole checkpoint, or, where the run folder came without its
-    checkpoints (or they are older), the portable export with fresh environments."""
+    checkpoints (or they are older), the portable export with fresh environments (reset by
+    `starts()`, where given, else by `runner.starts()`)."""
     source = checkpoint.resume_source(dirs)
     if source == "checkpoint":
         return runner.stack_seeds([checkpoint.restore(m, runner.seed_slice(like, i)) for i, m in enumerate(managers)])
     if source is None:
         raise FileNotFoundError(f"{managers[0].directory}: no complete checkpoint (or portable export) to restore")
-    fresh = runner.init()
+    fresh = runner.init(starts() if starts else None)
     parts = [checkpoint.restore_portable(d, runner.seed_slice(fresh, i)) for i, d in enumerate(dirs)]
     update = checkpoint.latest_portable(dirs[0])
     lean = any(checkpoint.portable_is_lean(d) for d in dirs)

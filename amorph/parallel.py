@@ -15,6 +15,8 @@ import jax.numpy as jnp
 from jax.sharding import NamedSharding
 from jax.sharding import PartitionSpec as P
 
+from amorph.algos.common import device_keys
+
 DEVICE_AXIS = "devices"
 
 
@@ -84,6 +86,7 @@ class Lifted:
         self.variants = [0] * len(self.seeds) if variants is None else list(variants)
         if len(self.variants) != len(self.seeds):
             raise ValueError(f"{len(self.variants)} variants for {len(self.seeds)} lanes")
+        self._starts = None
 
     @property
     def mesh(self):
@@ -100,26 +103,47 @@ class Lifted:
             return lambda state: jax.vmap(fn, in_axes=(0, None))(state, self.learner.shared(state))
         return jax.vmap(fn)
 
-    def _init_device(self, device):
+    def starts(self):
+        """The environments' reset of every lane at once, one jitted program: the lanes' reset keys
+        ([S, 2], or one key where there is one lane) -> their start states. `init` takes it, or a
+        program of the same signature (train.py's kept one, `amorph.programs`)."""
+        if self._starts is None:  # one jitted function: a second init finds its trace
+            reset = self.learner.env.reset
+            self._starts = jax.jit(jax.vmap(reset) if len(self.seeds) > 1 else reset)
+        return self._starts
+
+    def reset_keys(self, device=0):
+        """The lanes' reset keys on `device`, as `starts` takes them."""
+        keys = jnp.stack([device_keys(jax.random.PRNGKey(s), device)[0] for s in self.seeds])
+        return keys if len(self.seeds) > 1 else keys[0]
+
+    def _init_device(self, device, starts):
         keys = jnp.stack([jax.random.PRNGKey(s) for s in self.seeds])
+        env_state = starts(self.reset_keys(device))
         if len(self.seeds) > 1:
             variants = jnp.asarray(self.variants, jnp.int32)
-            return jax.vmap(lambda k, v: self.learner.init(k, device, v))(keys, variants)
-        return self.learner.init(keys[0], device, self.variants[0])
+            init = self.learner.init
+            return jax.vmap(lambda k, v, e: init(k, device, v, e))(keys, variants, env_state)
+        return self.learner.init(keys[0], device, self.variants[0], env_state)
 
-    def init(self):
+    def init(self, starts=None):
         """The initial state, every leaf its own buffer: `update` donates its input, and a buffer
         held twice (an environment's first observation is also its last_obs) cannot be donated.
         Only the second and later holders of a buffer are copied, so a replay buffer of many GB is
-        not held twice while the state is built.
+        not held twice while the state is built. `starts`: the environments' reset (`starts()`,
+        made here where None).
 
-        It runs eagerly; the learners jit their environment reset, the one costly part. Jitted
-        whole, the orthogonal initialisers' batched QR factorisations (twin critics, seeds) can run
-        two at a time and deadlock XLA:CPU's LAPACK thread pool on a two-core machine."""
+        The environments' reset, the one costly part, is one jitted program over the lanes; the
+        rest runs eagerly. Tracing the reset under the lanes' vmap at each call instead (the
+        learners' own jitted reset, batched eagerly) took 28-30 s of the 34-42 s of the MLP on
+        centipede_20 (3 seeds) on a 2-core CPU, at every call. Jitted whole, the orthogonal
+        initialisers' batched QR factorisations (twin critics, seeds) can run two at a time and
+        deadlock XLA:CPU's LAPACK thread pool on a two-core machine."""
+        starts = starts or self.starts()
         if self.devices == 1:
-            state = self._init_device(0)
+            state = self._init_device(0, starts)
         else:
-            state = jax.vmap(self._init_device)(jnp.arange(self.devices))
+            state = jax.vmap(lambda device: self._init_device(device, starts))(jnp.arange(self.devices))
         return self.place(own_buffers(state))
 
     def sharding(self) -> jax.sharding.Sharding:

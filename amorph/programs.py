@@ -1,4 +1,4 @@
-"""A run's traced update kept on disk, so that its next process starts without tracing it.
+"""A run's traced update and reset kept on disk, so its next process starts without tracing them.
 
 JAX's persistent compilation cache keeps compiled programs, but it is keyed by the traced
 program: a resume must first trace the state's shapes and the whole update before it can look
@@ -14,12 +14,18 @@ XLA_FLAGS and the JAX settings that change a trace (x64, matmul precision, PRNG)
 of them is a new key and a fresh trace. The next process reads the program back in milliseconds,
 and compiling it finds the executable in the persistent cache.
 
+The lanes' environment reset (`Lifted.starts`, reset keys -> start states) is kept the same way,
+under the update's key with `-starts` added (`export_starts`, `starter`): traced, it took 21 s of
+a resume from portable exports (fresh environments) for that run, whose start-up fell from 34-36 s
+to 14-15 s with it kept.
+
 The export takes the state as its flat list of leaves (amorph's, MJX's and brax's pytree nodes
 need no serialization rules of their own) and `caller` puts the tree back around it. Runs over
 several devices (shard_map) are traced as before. The store is a folder in JAX's compilation
 cache directory (`STORE`), written atomically, keeping the newest `KEEP` programs; deleting it
 loses nothing but start-up time. A program that cannot be read, or is refused, is traced anew.
-`AMORPH_KEEP_UPDATE=0` in the environment turns all of this off: the update is jitted as it is.
+`AMORPH_KEEP_UPDATE=0` in the environment turns all of this off: the update and the reset are
+jitted as they are.
 """
 
 from __future__ import annotations
@@ -40,7 +46,7 @@ import numpy as np
 from amorph import checkpoint
 
 STORE = "amorph-updates"
-KEEP = 16  # programs kept (an update's StableHLO is well under a few MB)
+KEEP = 32  # programs kept, two a config (an update's or a reset's StableHLO is a few MB at most)
 _LIBRARIES = ("jax", "jaxlib", "mujoco", "mujoco-mjx", "brax", "flax", "optax", "chex")
 _SOURCES = ("amorph", "envs")  # packages whose code builds the update, beside train.py
 # JAX settings that change what a trace produces (dtypes, random bits, matmul precision)
@@ -57,10 +63,11 @@ def enabled() -> bool:
 
 
 class Program(NamedTuple):
-    """An exported update and the (unplaced) shapes of the state it takes."""
+    """An exported program and the (unplaced) shapes of the tree whose leaves it passes: the
+    state an update takes and returns, or the start states a reset makes."""
 
-    exported: jax.export.Exported  # takes and returns the state as its list of leaves
-    abstract: object  # the state's tree of jax.ShapeDtypeStruct
+    exported: jax.export.Exported  # takes and returns that tree as its list of leaves
+    abstract: object  # the tree, of jax.ShapeDtypeStruct
 
 
 def _digest_files(h, root: pathlib.Path) -> None:
@@ -107,6 +114,25 @@ def export(update: Callable, placed) -> Program:
     return Program(exported, jax.tree.unflatten(treedef, shapes))
 
 
+def export_starts(starts: Callable, keys) -> Program:
+    """`starts` (the lanes' reset keys -> their start states, `Lifted.starts`) exported for `keys`."""
+    made = {}
+
+    def flat(keys):
+        leaves, made["treedef"] = jax.tree.flatten(starts(keys))
+        return leaves
+
+    exported = jax.export.export(jax.jit(flat))(keys)
+    shapes = [jax.ShapeDtypeStruct(x.shape, x.dtype, weak_type=x.weak_type) for x in exported.out_avals]
+    return Program(exported, jax.tree.unflatten(made["treedef"], shapes))
+
+
+def starter(program: Program):
+    """The jitted reset of `program` (from `export_starts`), returning the start states as a tree."""
+    treedef = jax.tree.structure(program.abstract)
+    return jax.jit(lambda keys: jax.tree.unflatten(treedef, program.exported.call(keys)))
+
+
 def caller(program: Program):
     """The jitted update of `program`, taking and donating the state as a tree."""
     treedef = jax.tree.structure(program.abstract)
@@ -133,7 +159,7 @@ def stored(name: str) -> Program | None:
         shapes, treedef, serialized = pickle.loads(path.read_bytes())
         program = Program(jax.export.deserialize(serialized), jax.tree.unflatten(treedef, shapes))
     except Exception as err:  # noqa: BLE001 (a torn or foreign file: trace instead)
-        print(f"(the kept update {path} cannot be read, it is traced anew: {err})", flush=True)
+        print(f"(the kept program {path} cannot be read, it is traced anew: {err})", flush=True)
         return None
     try:
         os.utime(path)  # used: the newest, the last to be dropped
@@ -151,12 +177,12 @@ def keep(name: str, program: Program) -> None:
         shapes, treedef = jax.tree.flatten(program.abstract)
         blob = pickle.dumps((shapes, treedef, program.exported.serialize()), protocol=pickle.HIGHEST_PROTOCOL)
     except Exception as err:  # noqa: BLE001 (only a head start for the next process)
-        print(f"(the traced update cannot be kept for the next run, which traces it anew: {err})", flush=True)
+        print(f"(the traced program {name} cannot be kept for the next run, which traces it anew: {err})", flush=True)
         return
     try:
         checkpoint.write_atomically(folder / f"{name}.pkl", blob)
     except OSError as err:  # a full or read-only disk: the run goes on, the next one traces
-        print(f"(the traced update cannot be written to {folder}, the next run traces it anew: {err})", flush=True)
+        print(f"(the traced program {name} cannot be written to {folder}; the next run traces it: {err})", flush=True)
         return
     kept = sorted(folder.glob("*.pkl"), key=_mtime, reverse=True)
     torn = [p for p in folder.glob("*.tmp") if time.time() - _mtime(p) > 3600]  # a writer killed mid-write

@@ -6,6 +6,7 @@ starts, and the rest of the suite runs on one device.
 
 import dataclasses
 import faulthandler
+import functools
 import os
 import pathlib
 import subprocess
@@ -142,9 +143,10 @@ def _shapes(tree):
 
 def _vmapped_shapes(runner: Lifted):
     """What `Lifted.abstract` stands for: the shapes of the vmapped init, traced whole."""
+    init = functools.partial(runner._init_device, starts=runner.starts())
     if runner.devices == 1:
-        return jax.eval_shape(runner._init_device, 0)
-    return jax.eval_shape(jax.vmap(runner._init_device), jnp.arange(runner.devices))
+        return jax.eval_shape(init, 0)
+    return jax.eval_shape(jax.vmap(init), jnp.arange(runner.devices))
 
 
 @pytest.mark.parametrize(

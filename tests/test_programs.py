@@ -76,7 +76,7 @@ def test_a_kept_update_that_cannot_be_read_is_traced_anew(tmp_path, capsys):
     path.write_bytes(b"torn")
     resumed = _resume(tmp_path / "run", max_updates=1)
     assert int(resumed.update) == 2
-    assert f"(the kept update {path} cannot be read, it is traced anew" in capsys.readouterr().out
+    assert f"(the kept program {path} cannot be read, it is traced anew" in capsys.readouterr().out
     assert programs.stored(path.stem) is not None  # kept again by the resume
 
 
@@ -128,3 +128,34 @@ def test_a_store_that_cannot_be_written_loses_only_the_head_start(tmp_path, monk
     x = jax.ShapeDtypeStruct((2,), jnp.float32)
     programs.keep("p", programs.export(lambda s: (s, {}), x))
     assert "cannot be written to" in capsys.readouterr().out and programs.stored("p") is None
+
+
+def test_a_new_process_reads_the_kept_reset_and_starts_from_the_jitted_resets_states(monkeypatch, capsys):
+    """The environments' reset of a run's lanes is exported and kept beside its update; a new
+    process reads it back instead of tracing it and makes, bit for bit, the start states of the
+    reset jitted as it is (`Lifted.starts`)."""
+    config = train.resolve_devices(dataclasses.replace(TINY, seed=13, seeds=2))
+    train.kept.cache_clear()
+    made = train.kept(config).starts()  # exported now, and kept
+    path = _kept_file(config).with_name(f"{train.kept(config).key}-starts.pkl")
+    assert path.is_file()
+    train.kept.cache_clear()
+    with monkeypatch.context() as m:
+        m.setattr(programs, "export_starts", _refuse)
+        held = train.kept(config)
+        read = held.starts()
+    keys = held.runner.reset_keys()
+    assert keys.shape == (2, 2)
+    expected = jax.tree.leaves(held.runner.starts()(keys))
+    for starts in (read, made):
+        for a, b in zip(jax.tree.leaves(starts(keys)), expected, strict=True):
+            np.testing.assert_array_equal(a, b)
+    train.kept.cache_clear()
+    with monkeypatch.context() as m:  # nothing kept and the export refused: jitted as it is
+        m.setattr(programs, "stored", lambda name: None)
+        m.setattr(programs, "export_starts", _refuse)
+        held = train.kept(config)
+        assert held.starts() is held.runner.starts()
+    printed = capsys.readouterr().out
+    assert "the reset cannot be exported for the next run, it is jitted as it is: refused here" in printed
+    train.kept.cache_clear()

@@ -46,6 +46,12 @@ def action_mask(spec, obs) -> jax.Array:
     return obs.mask & (types != 0)
 
 
+def device_keys(key: jax.Array, device) -> tuple[jax.Array, jax.Array]:
+    """A lane's keys on `device`: for its environments' start states and for its run (sampling)."""
+    k_env, k_run = jax.random.split(jax.random.fold_in(key, device))
+    return k_env, k_run
+
+
 def lane_graph(env_state, variant, num_morphs: int):
     """`env_state` for lane `variant` of a topology sweep: its observations' morph ids offset by
     variant * K, so that the policy gathers that topology's rows of the stacked spec

@@ -18,7 +18,7 @@ import optax
 from flax import linen as nn
 from flax import struct
 
-from amorph.algos.common import action_mask, episode_metrics, kept_graph, lane_graph, pmean
+from amorph.algos.common import action_mask, device_keys, episode_metrics, kept_graph, lane_graph, pmean
 from amorph.models import Policy, frozen_optimizer, make_graph_value
 from amorph.models.common import MLP
 from amorph.normalizer import Normalizer
@@ -225,12 +225,15 @@ class PPO:
         function is one for all learners, so one rollout serves every seed's checkpoint."""
         return jax.tree_util.Partial(normalized, state.normalizer, self.config.obs_clip)
 
-    def init(self, key: jax.Array, device: int | jax.Array = 0, variant: int | jax.Array = 0) -> TrainState:
+    def init(
+        self, key: jax.Array, device: int | jax.Array = 0, variant: int | jax.Array = 0, env_state=None
+    ) -> TrainState:
         """Parameters from `key` (the same on every device); environments and sampling from `key`
         folded with the device index; `variant`: the lane's frozen set or graph in a sweep."""
         k_pi, k_v = jax.random.split(key)
-        k_env, k_run = jax.random.split(jax.random.fold_in(key, device))
-        env_state = jax.jit(self.env.reset)(k_env)  # jitted even when init runs eagerly (see Lifted.init)
+        k_env, k_run = device_keys(key, device)
+        if env_state is None:  # else the reset of k_env, made by the caller (Lifted.init)
+            env_state = jax.jit(self.env.reset)(k_env)  # jitted even when init runs eagerly (see Lifted.init)
         if self.graph_lanes:
             env_state = lane_graph(env_state, variant, len(self.env.morphologies))
         obs = env_state.obs

@@ -28,7 +28,7 @@ import jax.numpy as jnp
 import optax
 from flax import struct
 
-from amorph.algos.common import action_mask, episode_metrics, kept_graph, lane_graph, pmean
+from amorph.algos.common import action_mask, device_keys, episode_metrics, kept_graph, lane_graph, pmean
 from amorph.models import Policy, frozen_optimizer, make_q
 from amorph.models.common import masked_mean
 from envs.batch import GraphObs
@@ -201,10 +201,13 @@ class TD3:
         policy = frozen_optimizer(base, params["policy"], self.frozen, self.frozen_sweep, variant)
         return {"policy": policy, "q": base}
 
-    def init(self, key: jax.Array, device: int | jax.Array = 0, variant: int | jax.Array = 0) -> TD3State:
+    def init(
+        self, key: jax.Array, device: int | jax.Array = 0, variant: int | jax.Array = 0, env_state=None
+    ) -> TD3State:
         k_pi, k_q = jax.random.split(key)
-        k_env, k_run = jax.random.split(jax.random.fold_in(key, device))
-        env_state = jax.jit(self.env.reset)(k_env)  # jitted even when init runs eagerly (see Lifted.init)
+        k_env, k_run = device_keys(key, device)
+        if env_state is None:  # else the reset of k_env, made by the caller (Lifted.init)
+            env_state = jax.jit(self.env.reset)(k_env)  # jitted even when init runs eagerly (see Lifted.init)
         if self.graph_lanes:
             env_state = lane_graph(env_state, variant, self.num_morphs)
         obs = env_state.obs
