@@ -42,6 +42,54 @@ from amorph.parallel import DEVICE_AXIS, Lifted, free_bytes, settled  # noqa: E4
 
 LEARNERS = {"ppo": PPO, "td3": TD3}
 
+# JAX's own time spans (jax.monitoring) of tracing and of compiling, or loading from the persistent
+# cache: the start-up line says how much of building the state went on them.
+_TIMED = {
+    "/jax/core/compile/jaxpr_trace_duration": "tracing",
+    "/jax/core/compile/backend_compile_duration": "compiling",
+}
+_watching: list[_Spans] = []
+
+
+class _Spans:
+    """The time one thread spends tracing and compiling inside a `with` block; a trace inside a
+    trace (a jitted function called while an outer one is traced) counts once."""
+
+    def __init__(self):
+        self.thread = threading.get_ident()
+        self.spans = {what: [] for what in _TIMED.values()}
+
+    def __enter__(self):
+        _watching.append(self)
+        return self
+
+    def __exit__(self, *exc):
+        _watching.remove(self)
+
+    def __str__(self) -> str:
+        """What was spent, for the start-up line ("" where next to nothing)."""
+        spent = {what: _union(spans) for what, spans in self.spans.items()}
+        if max(spent.values()) < 0.5:
+            return ""
+        return f" ({spent['tracing']:.0f} s of it tracing, {spent['compiling']:.0f} s compiling or loading programs)"
+
+
+def _union(spans: list[tuple[float, float]]) -> float:
+    total, reach = 0.0, float("-inf")
+    for start, end in sorted(spans):
+        total += max(0.0, end - max(start, reach))
+        reach = max(reach, end)
+    return total
+
+
+def _span(event: str, start_time: float, end_time: float, **_) -> None:
+    for spans in _watching if event in _TIMED else ():
+        if spans.thread == threading.get_ident():
+            spans.spans[_TIMED[event]].append((start_time, end_time))
+
+
+jax.monitoring.register_event_time_span_listener(_span)
+
 
 def build(config: config_lib.Config, devices: int = 1):
     """The learner of `config` for one device's share of a run over `devices` devices."""
@@ -245,18 +293,19 @@ def run(
     learner = runner.learner
     check_memory(runner, config)
     built = time.perf_counter()
-    dirs = checkpoint.seed_dirs(config, run_dir)
-    managers = [checkpoint.manager(d) for d in dirs]
-    like = held.abstract() if resume else None
-    warming = _compile_update_meanwhile(held, like)
-    if resume:
-        state = _restore(runner, managers, dirs, like, held.starts)
-    else:
-        state = runner.init(held.starts())
-        checkpoint.write_config(run_dir, config)
-        if config.lanes > 1:
-            for i, d in enumerate(dirs):
-                checkpoint.write_config(d, config.lane(i))
+    with _Spans() as spans:  # this thread's tracing and compiling while the state is built
+        dirs = checkpoint.seed_dirs(config, run_dir)
+        managers = [checkpoint.manager(d) for d in dirs]
+        like = held.abstract() if resume else None
+        warming = _compile_update_meanwhile(held, like)
+        if resume:
+            state = _restore(runner, managers, dirs, like, held.starts)
+        else:
+            state = runner.init(held.starts())
+            checkpoint.write_config(run_dir, config)
+            if config.lanes > 1:
+                for i, d in enumerate(dirs):
+                    checkpoint.write_config(d, config.lane(i))
     initialised = time.perf_counter()
     multi = config.lanes > 1
     start = _updates(state) if resume else None
@@ -276,7 +325,7 @@ def run(
         f"{config.seeds} seed(s){sweep}; {config.algo} with a {config.policy.kind} policy; "
         f"{learner.num_updates} updates of {learner.steps_per_update} steps; run folder {run_dir}\n"
         f"start-up {compiled - began:.0f} s: environments and model {built - began:.0f} s, "
-        f"{'restored' if resume else 'initial'} state {initialised - built:.0f} s, "
+        f"{'restored' if resume else 'initial'} state {initialised - built:.0f} s{spans}, "
         f"update compiled {compiled - initialised:.0f} s after that (it compiles while the state is built)",
         flush=True,
     )

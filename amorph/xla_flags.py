@@ -13,7 +13,8 @@ That alone did not stop a hang (one device waiting in an all-reduce, the other's
 waiting on XLA's admission slot): a launch whose inputs are still being written is queued all the
 same. The training loops therefore also wait for each state (`amorph.parallel.settled`).
 
-`use_compilation_cache()` points JAX's persistent compilation cache at one shared place.
+`use_compilation_cache()` points JAX's persistent compilation cache at one shared place, and has
+it keep the small programs that building a state eagerly compiles too.
 """
 
 import importlib.util
@@ -48,8 +49,15 @@ if not _has_cuda_plugin():
 def use_compilation_cache() -> None:
     """Keep compiled programs across processes: where JAX's cache is already pointed (by
     $JAX_COMPILATION_CACHE_DIR, or by the program that calls train.run, e.g. the test suite's
-    temp dir), else in ~/.cache/amorph-jax. A run after the first then starts in seconds."""
+    temp dir), else in ~/.cache/amorph-jax. A run after the first then starts in seconds.
+
+    Programs that compile in under a second are kept too, where JAX's threshold is still its
+    default of 1 s ($JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS or a caller may set another):
+    building a state eagerly compiles about 150 small ones, 10-12 s of a resume's 14-18 s start-up
+    for the MLP on centipede_20 on a 2-core CPU, 6-7 s with them kept (1 MB more of cache)."""
     import jax
 
     if not jax.config.jax_compilation_cache_dir:
         jax.config.update("jax_compilation_cache_dir", os.path.join(os.path.expanduser("~"), ".cache", "amorph-jax"))
+    if jax.config.jax_persistent_cache_min_compile_time_secs == 1.0:
+        jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)

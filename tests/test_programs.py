@@ -1,11 +1,13 @@
 """The traced update kept across processes (amorph.programs): read back, not traced, and the same."""
 
+import concurrent.futures
 import copy
 import dataclasses
 import os
 import pathlib
 import pickle
 import shutil
+import time
 
 import jax
 import jax.numpy as jnp
@@ -159,3 +161,20 @@ def test_a_new_process_reads_the_kept_reset_and_starts_from_the_jitted_resets_st
     printed = capsys.readouterr().out
     assert "the reset cannot be exported for the next run, it is jitted as it is: refused here" in printed
     train.kept.cache_clear()
+
+
+def test_the_start_up_line_counts_this_threads_tracing_and_compiling_once():
+    """Overlapping spans (a trace inside a trace) count once; another thread's compiling is not
+    this thread's."""
+    assert train._union([(0.0, 10.0), (2.0, 3.0), (12.0, 13.0), (12.5, 14.0)]) == 12.0
+    with train._Spans() as idle:  # this thread only waits while another compiles
+        pool = concurrent.futures.ThreadPoolExecutor(1)
+        pool.submit(lambda: jax.jit(jnp.cos).lower(jnp.zeros(5)).compile()).result()
+    assert idle.spans == {"tracing": [], "compiling": []} and str(idle) == ""
+    began = time.time()
+    with train._Spans() as spans:
+        jax.jit(lambda x: jax.jit(jnp.sin)(x) * 2)(jnp.zeros(9)).block_until_ready()
+    took = time.time() - began
+    traced, compiled = spans.spans["tracing"], spans.spans["compiling"]
+    assert traced and compiled and train._union(traced) + train._union(compiled) <= took
+    assert train._watching == []
