@@ -150,18 +150,13 @@ class _Kept:
         on a 2-core CPU), else `Lifted.starts()` exported now and kept; jitted as it is where
         nothing is kept (several devices, the store turned off) or the export fails."""
         if self._starts is None:
-            self._starts = self.runner.starts()
-            name = f"{self.key}-starts"
-            program = programs.stored(name) if self.key else None
-            if self.key and program is None:
-                try:
-                    program = programs.export_starts(self._starts, self.runner.reset_keys())
-                except Exception as err:  # noqa: BLE001 (a head start only: the reset is jitted as it is)
-                    print(f"(the reset cannot be exported for the next run, it is jitted as it is: {err})", flush=True)
-                else:
-                    programs.keep(name, program)
-            if program is not None:
-                self._starts = programs.starter(program)
+            self._starts = jitted = self.runner.starts()
+            if self.key:
+                name = f"{self.key}-starts"
+                export = functools.partial(programs.export_starts, jitted, self.runner.reset_keys())
+                program = programs.stored(name) or programs.exported_and_kept(name, "reset", export)
+                if program is not None:
+                    self._starts = programs.starter(program)
         return self._starts
 
     def abstract(self):
@@ -223,12 +218,8 @@ def _compile_update_meanwhile(held: _Kept, like) -> concurrent.futures.Future:
         if held.program is None:
             shapes = held.abstract() if like is None else like
             if held.key is not None:
-                try:
-                    held.program = programs.export(runner.update(), runner.placed(shapes))
-                except Exception as err:  # noqa: BLE001 (a head start only: the update is jitted as it is)
-                    print(f"(the update cannot be exported for the next run, it is jitted as it is: {err})", flush=True)
-                else:
-                    programs.keep(held.key, held.program)
+                export = functools.partial(programs.export, runner.update(), runner.placed(shapes))
+                held.program = programs.exported_and_kept(held.key, "update", export)
             if held.program is None:
                 return runner.update().lower(runner.placed(shapes)).compile()
         return programs.caller(held.program).lower(runner.placed(held.program.abstract)).compile()

@@ -144,6 +144,18 @@ def caller(program: Program):
     return jax.jit(update, donate_argnums=0)
 
 
+def exported_and_kept(name: str, what: str, export_it: Callable[[], Program]) -> Program | None:
+    """`export_it()`, kept under `name`; None, saying so, where the export fails (the caller then
+    jits `what`, the update or the reset, as it is)."""
+    try:
+        program = export_it()
+    except Exception as err:  # noqa: BLE001 (a head start only)
+        print(f"(the {what} cannot be exported for the next run, it is jitted as it is: {err})", flush=True)
+        return None
+    keep(name, program)
+    return program
+
+
 def _folder() -> pathlib.Path | None:
     cache = jax.config.jax_compilation_cache_dir
     return pathlib.Path(cache) / STORE if cache else None
