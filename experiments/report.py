@@ -32,7 +32,9 @@ from run import (  # noqa: E402
     PORTABLE,
     PORTABLE_LEAN,
     PORTABLE_TD3,
+    RESUME,
     frozen_lane,
+    parked,
 )
 
 from plot import curve_of, group_curve, read_table  # noqa: E402
@@ -344,10 +346,12 @@ def _status_table(jobs: dict[str, dict[str, Job]]) -> list[str]:
                 continue
             m = job.meta
             calls = m.get("calls", [])
+            continued = _continued(m.get("resumes", []))
+            if (held := parked().get(f"full/{exp}/{d.name}")) and m["status"] == "partial":
+                continued += f"; parked (not carried; its run folder is in {RESUME} at {held['commit'][:7]})"
             rows.append(
                 f"| {exp}/{d.name} | {m['status']} | {m['env_steps']:,} of {m['planned_steps']:,} | {job.seeds} | "
-                f"{m['train_wall_s']:.0f} s | {len(calls) or '—'} | {_continued(m.get('resumes', []))} | "
-                f"{m['device']} | {m['date']} |"
+                f"{m['train_wall_s']:.0f} s | {len(calls) or '—'} | {continued} | {m['device']} | {m['date']} |"
             )
     return rows
 

@@ -7,6 +7,7 @@
     python experiments/run.py ch6-walker --eval               # eval.py tables of the policies as they are
     python experiments/run.py ch5-scaling --only snowflake-c20 --eval --eval-episodes 5   # a quick one
     python experiments/run.py cpu-frozen-c6-seeds --stop-at-steps 307200   # stop short, stay partial
+    python experiments/run.py --park ch5-frozen/centipede_6-frozen-sets   # not carried for now
     python experiments/report.py                              # docs/results.md from the results
 
 A job is one train.py run (three seeds vmapped in one jit) and the eval.py tables that belong to
@@ -26,7 +27,11 @@ the run folders without their checkpoints and TensorBoard events (logs, records 
 portable export of each seed, TD3's made lean where it is large); unpacked into experiments/runs/
 there, a partial job continues from its export with fresh environments (PPO exactly; TD3 with an
 empty replay buffer, and from a lean export from its parameters alone, with fresh targets and
-optimiser), which its record lists call by call.
+optimiser), which its record lists call by call. What a checkout carries is experiments/resume.tgz;
+`--park EXP/JOB` takes a partial job that will not train for a while out of it (git keeps it, and
+experiments/parked.json names the commit), `--unpark` puts it back. A partial job whose run folder
+is not there (parked, or the pack not unpacked) is not run: training would start it again and write
+over its results (`--rerun` does that on purpose).
 
 `--scale smoke` shrinks every job to a few updates on a handful of environments and writes to
 experiments/results-smoke/ (a check of the pipeline, never a result).
@@ -697,10 +702,83 @@ def _finished_before(folder: str, records: dict[str, dict]) -> bool:
     return _finished(exp, name, scale) or records.get(folder, {}).get("status") == "finished"
 
 
+def _rewrite_pack(dst: pathlib.Path, *sources: tuple[tarfile.TarFile, object]) -> None:
+    """`dst` becomes the members of each (open pack, keep) source whose name `keep` accepts, in
+    order, written through a temporary file: `dst` is whole or as it was (a source may be `dst`)."""
+    tmp = dst.with_name(dst.name + ".tmp")
+    with tarfile.open(tmp, "w:gz") as out:
+        for tar, keep in sources:
+            for m in tar.getmembers():
+                if keep(m.name):
+                    out.addfile(m, tar.extractfile(m) if m.isfile() else None)
+    tmp.replace(dst)
+
+
+def _under(name: str, folders) -> bool:
+    """Whether a pack member's name is one of `folders` (SCALE/EXP/JOB) or inside it."""
+    return any(name == f or name.startswith(f + "/") for f in folders)
+
+
+# Run folders taken out of experiments/resume.tgz (`--park`), each with the commit whose resume.tgz
+# still holds it: a partial job that will not train for a while need not travel with every call
+# (figure 5.6's sweep took 26 MB of a 34 MB pack, room the jobs' compilation cache needs).
+PARKED = "experiments/parked.json"
+RESUME = "experiments/resume.tgz"
+
+
+def parked() -> dict[str, dict]:
+    """{run folder (SCALE/EXP/JOB): {"commit": ..., "env_steps": ...}} of the parked jobs."""
+    path = ROOT / PARKED
+    return json.loads(path.read_text()) if path.exists() else {}
+
+
+def _git(*args: str) -> bytes:
+    out = subprocess.run(["git", "-C", str(ROOT), *args], check=False, capture_output=True)
+    if out.returncode:
+        raise SystemExit(f"git {' '.join(args)}: {out.stderr.decode().strip()}")
+    return out.stdout
+
+
+def park(folders: list[str]) -> None:
+    """Take the run folders (SCALE/EXP/JOB) out of experiments/resume.tgz, recording the commit
+    whose resume.tgz holds them; `unpark` puts them back. The pack must be committed as it is, so
+    that git keeps what leaves it."""
+    resume = ROOT / RESUME
+    committed = subprocess.run(["git", "-C", str(ROOT), "show", f"HEAD:{RESUME}"], check=False, capture_output=True)
+    if committed.returncode or committed.stdout != resume.read_bytes():
+        raise SystemExit(f"{RESUME} differs from its last commit: commit it first, so that git keeps what is parked")
+    records = _records(resume)
+    missing = [f for f in folders if f not in records]
+    if missing:
+        raise SystemExit(f"not in {RESUME}: {', '.join(missing)} (it holds {', '.join(sorted(records)) or 'none'})")
+    commit = _git("rev-parse", "HEAD").decode().strip()
+    entries = parked() | {f: {"commit": commit, "env_steps": records[f].get("env_steps")} for f in folders}
+    with tarfile.open(resume, "r:gz") as tar:
+        _rewrite_pack(resume, (tar, lambda name: not _under(name, folders)))
+    (ROOT / PARKED).write_text(json.dumps(entries, indent=2, sort_keys=True) + "\n")
+
+
+def unpark(folders: list[str]) -> None:
+    """Put parked run folders back into experiments/resume.tgz from the commit that held them."""
+    entries = parked()
+    missing = [f for f in folders if f not in entries]
+    if missing:
+        raise SystemExit(f"not parked: {', '.join(missing)} (parked: {', '.join(sorted(entries)) or 'none'})")
+    resume = ROOT / RESUME
+    for folder in folders:
+        held = io.BytesIO(_git("show", f"{entries[folder]['commit']}:{RESUME}"))
+        with tarfile.open(resume, "r:gz") as now, tarfile.open(fileobj=held, mode="r:gz") as then:
+            others, its = (lambda name, f=folder: not _under(name, [f])), (lambda name, f=folder: _under(name, [f]))
+            _rewrite_pack(resume, (now, others), (then, its))
+        del entries[folder]
+        (ROOT / PARKED).write_text(json.dumps(entries, indent=2, sort_keys=True) + "\n")
+
+
 def carry_pack(new: pathlib.Path, resume: pathlib.Path) -> list[str]:
     """`resume` (the pack a checkout carries to the next machine) becomes the pack `new`, less the
-    run folders of jobs that had finished before it (`_finished_before`); the folders left out. Run it
-    before the call's results/ are unpacked here.
+    run folders of jobs that had finished before it (`_finished_before`) and of parked jobs (which a
+    warm machine may still hold); the folders left out. Run it before the call's results/ are
+    unpacked here.
 
     A job that finished in the call that packed `new` stays once, so that its final exports are
     committed (git keeps them in that commit's experiments/resume.tgz); the next collect leaves it
@@ -708,14 +786,32 @@ def carry_pack(new: pathlib.Path, resume: pathlib.Path) -> list[str]:
     wheels) then holds the compilation cache too (bench/gpu_collect.sh). Written through a
     temporary file: `resume` is whole or as it was."""
     records = _records(resume)
-    done = {folder for folder in _records(new) if _finished_before(folder, records)}
-    tmp = resume.with_name(resume.name + ".tmp")
-    with tarfile.open(new, "r:gz") as tar, tarfile.open(tmp, "w:gz") as out:
-        for m in tar.getmembers():
-            if not any(m.name == d or m.name.startswith(d + "/") for d in done):
-                out.addfile(m, tar.extractfile(m) if m.isfile() else None)
-    tmp.replace(resume)
+    done = {folder for folder in _records(new) if _finished_before(folder, records) or folder in parked()}
+    with tarfile.open(new, "r:gz") as tar:
+        _rewrite_pack(resume, (tar, lambda name: not _under(name, done)))
     return sorted(done)
+
+
+def _stranded(exp: str, job: Job, scale: str) -> str | None:
+    """Why `exp`/`job` must not train now, or None: results/ records it partial, but its run folder
+    is not here to go on from, so training would start it again and write over its results."""
+    meta = results_dir(exp, job, scale) / "meta.json"
+    if not meta.exists() or (run_folder(exp, job, scale) / JOB_RECORD).exists():
+        return None
+    record = json.loads(meta.read_text())
+    steps = record.get("env_steps") or 0
+    if record.get("status") != "partial" or not steps:
+        return None
+    where, name = f"{scale}/{exp}/{job.name}", f"{exp}/{job.name}"
+    if where in parked():
+        return (
+            f"{name} is parked (its run folder, {steps:,} env steps per seed, is in {RESUME} at commit "
+            f"{parked()[where]['commit'][:12]}): `python experiments/run.py --unpark {name}`, commit, then run it"
+        )
+    return (
+        f"{name} has trained {steps:,} env steps per seed, but its run folder experiments/runs/{where} is "
+        f"missing (unpack {RESUME} into experiments/runs/); --rerun trains it again from the start"
+    )
 
 
 def run_folder(exp: str, job: Job, scale: str) -> pathlib.Path:
@@ -735,6 +831,22 @@ def _finished(exp: str, name: str, scale: str) -> bool:
     """Whether results/ records job NAME of `exp` as finished (by name: a pack's run folder names it so)."""
     meta = _results_of(exp, name, scale) / "meta.json"
     return meta.exists() and json.loads(meta.read_text())["status"] == "finished"
+
+
+def _packs(args) -> None:
+    """--pack, --carry-pack, --park and --unpark: what travels between machines."""
+    if args.pack:
+        pack(pathlib.Path(args.pack), args.scale, only=args.only)
+    elif args.carry_pack:
+        new, resume = map(pathlib.Path, args.carry_pack)
+        for folder in carry_pack(new, resume):
+            why = "parked" if folder in parked() else "finished before this pack"
+            print(f"{resume}: left out {folder} ({why})", flush=True)
+    else:
+        folders = [f"{args.scale}/{name}" for name in args.park or args.unpark]
+        (park if args.park else unpark)(folders)
+        for folder in folders:
+            print(f"{RESUME}: {folder} {'parked' if args.park else 'back'}", flush=True)
 
 
 def main(argv=None) -> int:
@@ -777,6 +889,13 @@ def main(argv=None) -> int:
         help="make RESUME the pack NEW, less the jobs RESUME already held finished, and exit",
     )
     p.add_argument(
+        "--park",
+        nargs="+",
+        metavar="EXP/JOB",
+        help=f"take partial jobs' run folders out of {RESUME} (git keeps them; {PARKED} says where) and exit",
+    )
+    p.add_argument("--unpark", nargs="+", metavar="EXP/JOB", help=f"put parked jobs back into {RESUME} and exit")
+    p.add_argument(
         "--parallel", type=int, default=1, help="jobs run at once, sharing the GPU (for jobs too small to fill it)"
     )
     args = p.parse_args(argv)
@@ -784,13 +903,8 @@ def main(argv=None) -> int:
         p.error(f"--parallel must be >= 1, got {args.parallel}")
     if args.eval_episodes < 1:
         p.error(f"--eval-episodes must be >= 1, got {args.eval_episodes}")
-    if args.pack:
-        pack(pathlib.Path(args.pack), args.scale, only=args.only)
-        return 0
-    if args.carry_pack:
-        new, resume = map(pathlib.Path, args.carry_pack)
-        for folder in carry_pack(new, resume):
-            print(f"{resume}: left out {folder} (finished before this pack)", flush=True)
+    if args.pack or args.carry_pack or args.park or args.unpark:
+        _packs(args)
         return 0
     unknown = [e for e in args.experiments if e not in ALL_EXPERIMENTS]
     if unknown:
@@ -818,6 +932,11 @@ def main(argv=None) -> int:
         if (args.only is None or job.name in args.only) and (args.rerun or not _finished(exp, job.name, args.scale))
     ]
 
+    stranded = {(e, j.name): why for e, j in todo if not args.rerun and (why := _stranded(e, j, args.scale))}
+    for why in stranded.values():
+        print(f"not run: {why}", flush=True)
+    todo = [(exp, job) for exp, job in todo if (exp, job.name) not in stranded]
+
     def start(item) -> bool:
         return time.time() <= args.deadline - 30 and run_job(*item, args) is not None
 
@@ -827,7 +946,7 @@ def main(argv=None) -> int:
     if ran < len(todo):
         print(f"budget spent with {len(todo) - ran} job(s) not started; run again to continue", flush=True)
     print(f"{ran} job(s) run", flush=True)
-    return 0
+    return 1 if stranded else 0
 
 
 if __name__ == "__main__":

@@ -632,6 +632,69 @@ def test_the_carried_pack_leaves_out_jobs_finished_before_it(tmp_path, monkeypat
     assert collect()[0] == ["full/ch5-scaling/snowflake-c20-b32768/progress.csv"]
 
 
+def test_a_parked_job_leaves_the_carried_pack_and_comes_back_from_git(tmp_path, monkeypatch, capsys):
+    """--park takes a partial job's run folder out of experiments/resume.tgz (committed first, so
+    that git keeps it); while parked the job is refused, and a pack that brings it back from a warm
+    machine leaves it out again; --unpark restores its members byte for byte from that commit. A
+    partial job whose run folder is simply missing is refused too, rather than started again."""
+    import tarfile  # noqa: PLC0415
+
+    monkeypatch.setattr(run, "ROOT", tmp_path)
+    frozen, scaling = run.EXPERIMENTS["ch5-frozen"][0], run.EXPERIMENTS["ch5-scaling"][0]
+    jobs = {f"ch5-frozen/{frozen.name}": bytes(range(256)) * 8, f"ch5-scaling/{scaling.name}": b"export"}
+    runs = tmp_path / "experiments/runs"
+    for job, export in jobs.items():
+        (runs / "full" / job / "seed_0/portable").mkdir(parents=True)
+        (runs / "full" / job / run.JOB_RECORD).write_text(json.dumps({"status": "partial", "env_steps": 2048}))
+        (runs / "full" / job / "seed_0/portable/1.msgpack").write_bytes(export)
+        (tmp_path / "experiments/results" / job).mkdir(parents=True)
+        (tmp_path / "experiments/results" / job / "meta.json").write_text(
+            json.dumps({"status": "partial", "env_steps": 2048})
+        )
+    resume = tmp_path / run.RESUME
+    run.pack(resume, "full", runs=runs)
+
+    def git(*args):
+        subprocess.run(["git", "-C", str(tmp_path), *args], check=True, capture_output=True)
+
+    def members():
+        with tarfile.open(resume) as tar:
+            return {m.name: tar.extractfile(m).read() for m in tar.getmembers() if m.isfile()}
+
+    git("init", "-q")
+    before = members()
+    with pytest.raises(SystemExit, match="differs from its last commit"):
+        run.main(["--park", f"ch5-frozen/{frozen.name}"])
+    git("add", run.RESUME)
+    git("-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "pack")
+    with pytest.raises(SystemExit, match="not in experiments/resume.tgz: full/ch5-frozen/nothing"):
+        run.main(["--park", "ch5-frozen/nothing"])
+    assert run.main(["--park", f"ch5-frozen/{frozen.name}"]) == 0
+    assert sorted(members()) == [n for n in sorted(before) if n.startswith("full/ch5-scaling/")]
+    assert run.parked()[f"full/ch5-frozen/{frozen.name}"]["env_steps"] == 2048
+    shutil.rmtree(runs / "full/ch5-frozen")  # a fresh machine, which unpacked the pack alone
+    capsys.readouterr()
+    monkeypatch.setattr(run, "run_job", lambda *a: pytest.fail("a stranded job started"))
+    assert run.main(["ch5-frozen", "--only", frozen.name]) == 1
+    assert f"not run: ch5-frozen/{frozen.name} is parked" in capsys.readouterr().out
+    # a warm machine that still held it packs it back: the collect leaves it out
+    (runs / "full" / f"ch5-frozen/{frozen.name}/seed_0").mkdir(parents=True)
+    (runs / "full" / f"ch5-frozen/{frozen.name}" / run.JOB_RECORD).write_text(json.dumps({"status": "partial"}))
+    run.pack(tmp_path / "runs.tgz", "full", runs=runs)
+    assert run.main(["--carry-pack", str(tmp_path / "runs.tgz"), str(resume)]) == 0
+    assert f"left out full/ch5-frozen/{frozen.name} (parked)" in capsys.readouterr().out
+    assert all(n.startswith("full/ch5-scaling/") for n in members())
+    shutil.rmtree(runs / "full/ch5-frozen")
+    assert run.main(["--unpark", f"ch5-frozen/{frozen.name}"]) == 0
+    assert members() == before and run.parked() == {}
+    with pytest.raises(SystemExit, match="not parked"):
+        run.main(["--unpark", f"ch5-frozen/{frozen.name}"])
+    capsys.readouterr()
+    assert run.main(["ch5-frozen", "--only", frozen.name]) == 1  # unparked, not unpacked: still not run
+    assert f"its run folder experiments/runs/full/ch5-frozen/{frozen.name} is missing" in capsys.readouterr().out
+    assert not list(tmp_path.rglob("*.tmp"))
+
+
 @pytest.mark.parametrize("handles", [True, False])
 def test_train_is_asked_to_stop_before_the_budget_ends(tmp_path, monkeypatch, handles):
     """SIGTERM STOP_GRACE_S before the end; a process that ignores it is killed at the end."""
