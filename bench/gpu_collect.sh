@@ -5,8 +5,8 @@
 # experiments/runs/ and results.tgz into experiments/results/, keeps the pack as
 # experiments/resume.tgz (what the next checkout carries to a machine; less the jobs it already held
 # finished: a job that finished in this call stays once, so that its final exports are committed,
-# and git keeps them in that commit's resume.tgz), puts the jobs' compilation
-# cache's parts, if any came, into .carry/ (carry it beside .whl), regenerates docs/results.md, and
+# and git keeps them in that commit's resume.tgz; and less parked jobs), puts the jobs' compilation
+# cache's parts, if any came, into .carry/CARD/ (carry .carry beside .whl), regenerates docs/results.md, and
 # says how much a call would carry with and without the cache (the limit is 64 MiB). Then commit
 # resume.tgz, results/ and docs/.
 set -euo pipefail
@@ -21,10 +21,14 @@ tar -xzf /tmp/runs.tgz -C experiments/runs
 # before results/ is unpacked: a job that finished in this call is judged by the records as they were
 python experiments/run.py --carry-pack /tmp/runs.tgz experiments/resume.tgz
 tar -xzf "$src/results.tgz"
-rm -rf .carry
+# the cache of the call's card replaces that card's in .carry/CARD/; other cards' stay, and a call
+# whose cache did not come back leaves its card's as it was
+slug=$(tr -c 'A-Za-z0-9\n' '_' < "$src/card.txt" | head -1)
+rm -f .carry/jobcache.tgz.part-*  # the layout before caches were kept per card
 if ls "$src"/jobcache.tgz.part-* > /dev/null 2>&1; then
-    mkdir -p .carry
-    cp "$src"/jobcache.tgz.part-* .carry/
+    rm -rf ".carry/$slug"
+    mkdir -p ".carry/$slug"
+    cp "$src"/jobcache.tgz.part-* ".carry/$slug/"
 fi
 python experiments/report.py
 tracked=$(git ls-files -z | xargs -0 du -cb 2> /dev/null | tail -1 | cut -f1)
@@ -32,9 +36,16 @@ wheels=$(du -sb .whl 2> /dev/null | cut -f1 || echo 0)
 cache=$(du -sb .carry 2> /dev/null | cut -f1 || echo 0)
 limit=$((64 * 1024 * 1024))  # what one call carries
 echo "a call carries $(((tracked + wheels) / 1000000)) MB with .whl, $(((tracked + wheels + cache) / 1000000)) MB with .carry too (limit $((limit / 1000000)) MB)"
-# A cache that would take a call past its limit (one holding a second card's programs, say) is
-# dropped here rather than left to make the next call fail.
-if [ $((tracked + wheels + cache)) -gt "$limit" ] && [ -d .carry ]; then
+# Caches that would take a call past its limit are dropped here rather than left to make the next
+# call fail: other cards' first, then this card's.
+for dir in .carry/*/; do
+    [ -d "$dir" ] || continue
+    [ $((tracked + wheels + $(du -sb .carry | cut -f1))) -le "$limit" ] && break
+    [ "$dir" = ".carry/$slug/" ] && continue
+    rm -rf "$dir"
+    echo "dropped ${dir%/}, another card's compilation cache, to keep a call within its limit"
+done
+if [ -d .carry ] && [ $((tracked + wheels + $(du -sb .carry | cut -f1))) -gt "$limit" ]; then
     rm -rf .carry
     echo "the compilation cache would not fit a call beside the checkout and .whl: dropped; carry .whl alone"
 fi

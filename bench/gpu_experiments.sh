@@ -3,8 +3,8 @@
 #   bench/gpu_experiments.sh ch5-scaling --only snowflake-c20 --budget-s 330
 # Reads, where present, experiments/resume.tgz (committed: the partial jobs' run folders without
 # checkpoints, i.e. logs, job records and portable exports, large TD3 ones lean) and
-# .carry/jobcache.tgz.part-* (the jobs' compilation cache, carried where the working tree leaves
-# room: a call carries 64 MiB in all, the wheels 16 MB of it). The jobs compile into a cache of
+# .carry/CARD/jobcache.tgz.part-* (the jobs' compilation cache for this card, carried where the
+# working tree leaves room: a call carries 64 MiB in all, the wheels 16 MB of it). The jobs compile into a cache of
 # their own, /tmp/jobcache, apart from the benches' programs: the Snowflake job's reset and update
 # are 7 MB packed, where the whole cache after a bench call was 14 MB, too much to carry. With it a
 # fresh machine of the same card skips the job's cold compile (299 s of start-up on an H200,
@@ -25,15 +25,32 @@ mkdir -p experiments/runs
 # the checkpoints a TD3 job needs to continue with its replay buffer) is newer and stays.
 [ -f experiments/resume.tgz ] && tar --keep-newer-files -xzf experiments/resume.tgz -C experiments/runs 2>/dev/null
 export JAX_COMPILATION_CACHE_DIR=/tmp/jobcache
-ls .carry/jobcache.tgz.part-* > /dev/null 2>&1 && cat .carry/jobcache.tgz.part-* | tar --keep-newer-files -xzf - -C /tmp 2>/dev/null
 card | tee "$out/card.txt"
-started=$(mktemp)  # what experiments/run.py writes after this is this call's
+# The jobs' compilation cache is kept per card (.carry/CARD/): its keys hold the card, so another
+# card's programs are only misses.
+carried=.carry/$(tr -c 'A-Za-z0-9\n' '_' < "$out/card.txt")
+ls "$carried"/jobcache.tgz.part-* > /dev/null 2>&1 && cat "$carried"/jobcache.tgz.part-* | tar --keep-newer-files -xzf - -C /tmp 2>/dev/null
+# Every entry's access time set back to its modification time, so that its first read in this call
+# marks it (relatime updates an access time that is not later than the change time, which touch
+# sets to now): what goes back is what this call's jobs read or wrote, not every program that every
+# job ever compiled on this card, which would soon outgrow what a call can carry.
+[ -d /tmp/jobcache ] && find /tmp/jobcache -type f -printf '%T@ %p\n' | while read -r t f; do touch -a -d "@$t" "$f"; done
+started=$(mktemp)  # what experiments/run.py writes (and, for the cache, reads) after this is this call's
 python3 experiments/run.py "$@" 2>&1 | quiet
 python3 experiments/run.py --pack /tmp/runs.tgz
 split -b 15000000 /tmp/runs.tgz "$out/runs.tgz.part-"
 find experiments/results -type f -newer "$started" | tar -czf "$out/results.tgz" -T -
 rm -f /tmp/jobcache.tgz
-[ -d /tmp/jobcache ] && tar -czf /tmp/jobcache.tgz -C /tmp jobcache
+if [ -d /tmp/jobcache ]; then
+    # the carried entries that this call read; none of them (a filesystem that keeps no access
+    # times, say) and the whole cache goes back, as it came
+    read_n=$(find /tmp/jobcache -type f ! -newer "$started" -anewer "$started" | wc -l)
+    if [ "$read_n" -gt 0 ] || ! ls "$carried"/jobcache.tgz.part-* > /dev/null 2>&1; then
+        (cd /tmp && find jobcache -type f \( -newer "$started" -o -anewer "$started" \) | tar -czf /tmp/jobcache.tgz -T -)
+    else
+        tar -czf /tmp/jobcache.tgz -C /tmp jobcache
+    fi
+fi
 used=$(du -cb "$out" | tail -1 | cut -f1)
 cache=$(stat -c %s /tmp/jobcache.tgz 2>/dev/null || echo 0)
 files=$(($(ls "$out" | wc -l) + (cache + 14999999) / 15000000))
