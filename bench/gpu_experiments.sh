@@ -4,8 +4,8 @@
 # Reads, where present, experiments/resume.tgz (committed: the partial jobs' run folders without
 # checkpoints, i.e. logs, job records and portable exports, large TD3 ones lean) and
 # .carry/CARD/jobcache.tgz.part-* (the jobs' compilation cache for this card, carried where the
-# working tree leaves room: a call carries 64 MiB in all, the wheels 16 MB of it). The jobs compile into a cache of
-# their own, /tmp/jobcache, apart from the benches' programs: the Snowflake job's reset and update
+# working tree leaves room: a call carries 64 MiB in all, the wheels 16 MB of it). The jobs compile
+# into a cache of their own, /tmp/jobcache, apart from the benches' programs: the Snowflake job's reset and update
 # are 7 MB packed, where the whole cache after a bench call was 14 MB, too much to carry. With it a
 # fresh machine of the same card skips the job's cold compile (299 s of start-up on an H200,
 # forty-ninth attempt; keys hold the card, so another card's cache is only a miss). Writes
