@@ -338,6 +338,7 @@ def _status_table(jobs: dict[str, dict[str, Job]]) -> list[str]:
         "| date |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
+    held = parked()
     for exp, defined in EXPERIMENTS.items():
         for d in defined:
             job = jobs[exp].get(d.name)
@@ -347,8 +348,8 @@ def _status_table(jobs: dict[str, dict[str, Job]]) -> list[str]:
             m = job.meta
             calls = m.get("calls", [])
             continued = _continued(m.get("resumes", []))
-            if (held := parked().get(f"full/{exp}/{d.name}")) and m["status"] == "partial":
-                continued += f"; parked (not carried; its run folder is in {RESUME} at {held['commit'][:7]})"
+            if (where := held.get(f"full/{exp}/{d.name}")) and m["status"] == "partial":
+                continued += f"; parked (not carried; its run folder is in {RESUME} at {where['commit'][:7]})"
             rows.append(
                 f"| {exp}/{d.name} | {m['status']} | {m['env_steps']:,} of {m['planned_steps']:,} | {job.seeds} | "
                 f"{m['train_wall_s']:.0f} s | {len(calls) or '—'} | {continued} | {m['device']} | {m['date']} |"

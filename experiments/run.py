@@ -732,11 +732,12 @@ def parked() -> dict[str, dict]:
     return json.loads(path.read_text()) if path.exists() else {}
 
 
-def _git(*args: str) -> bytes:
+def _git(*args: str, must: bool = True) -> bytes | None:
+    """git's output in ROOT; where git fails, an error naming it, or None where not `must`."""
     out = subprocess.run(["git", "-C", str(ROOT), *args], check=False, capture_output=True)
-    if out.returncode:
+    if out.returncode and must:
         raise SystemExit(f"git {' '.join(args)}: {out.stderr.decode().strip()}")
-    return out.stdout
+    return None if out.returncode else out.stdout
 
 
 def park(folders: list[str]) -> None:
@@ -744,8 +745,7 @@ def park(folders: list[str]) -> None:
     whose resume.tgz holds them; `unpark` puts them back. The pack must be committed as it is, so
     that git keeps what leaves it."""
     resume = ROOT / RESUME
-    committed = subprocess.run(["git", "-C", str(ROOT), "show", f"HEAD:{RESUME}"], check=False, capture_output=True)
-    if committed.returncode or committed.stdout != resume.read_bytes():
+    if _git("show", f"HEAD:{RESUME}", must=False) != resume.read_bytes():
         raise SystemExit(f"{RESUME} differs from its last commit: commit it first, so that git keeps what is parked")
     records = _records(resume)
     missing = [f for f in folders if f not in records]
@@ -785,8 +785,8 @@ def carry_pack(new: pathlib.Path, resume: pathlib.Path) -> list[str]:
     out, since the jobs still to train are all a machine needs, and a call's room (64 MiB with the
     wheels) then holds the compilation cache too (bench/gpu_collect.sh). Written through a
     temporary file: `resume` is whole or as it was."""
-    records = _records(resume)
-    done = {folder for folder in _records(new) if _finished_before(folder, records) or folder in parked()}
+    records, held = _records(resume), parked()
+    done = {folder for folder in _records(new) if _finished_before(folder, records) or folder in held}
     with tarfile.open(new, "r:gz") as tar:
         _rewrite_pack(resume, (tar, lambda name: not _under(name, done)))
     return sorted(done)
@@ -803,10 +803,10 @@ def _stranded(exp: str, job: Job, scale: str) -> str | None:
     if record.get("status") != "partial" or not steps:
         return None
     where, name = f"{scale}/{exp}/{job.name}", f"{exp}/{job.name}"
-    if where in parked():
+    if held := parked().get(where):
         return (
             f"{name} is parked (its run folder, {steps:,} env steps per seed, is in {RESUME} at commit "
-            f"{parked()[where]['commit'][:12]}): `python experiments/run.py --unpark {name}`, commit, then run it"
+            f"{held['commit'][:12]}): `python experiments/run.py --unpark {name}`, commit, then run it"
         )
     return (
         f"{name} has trained {steps:,} env steps per seed, but its run folder experiments/runs/{where} is "
@@ -839,8 +839,9 @@ def _packs(args) -> None:
         pack(pathlib.Path(args.pack), args.scale, only=args.only)
     elif args.carry_pack:
         new, resume = map(pathlib.Path, args.carry_pack)
+        held = parked()
         for folder in carry_pack(new, resume):
-            why = "parked" if folder in parked() else "finished before this pack"
+            why = "parked" if folder in held else "finished before this pack"
             print(f"{resume}: left out {folder} ({why})", flush=True)
     else:
         folders = [f"{args.scale}/{name}" for name in args.park or args.unpark]
