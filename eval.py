@@ -77,7 +77,7 @@ def policy_for(run_dir, targets, episodes: int, episode_length: int | None, phys
     )
     saved = (checkpoint.manager(run_dir).latest_step(), checkpoint.latest_portable(run_dir))
     state = _learner_state(run_dir.resolve(), saved, config)
-    return config, env, policy, state.params["policy"], runner.learner.policy_input(state)
+    return config, env, policy, state.params["policy"], runner.learner.policy_input(state, policy)
 
 
 @functools.cache

@@ -85,10 +85,15 @@ class Config:
 
 
 def from_dict(cls, data: dict):
+    """A config from its saved dict. A field the dict lacks (saved before the field existed) takes
+    what such runs ran with, where the class names it in SAVED_BEFORE, else its default."""
     hints = typing.get_type_hints(cls)
+    before = getattr(cls, "SAVED_BEFORE", {})
     kwargs = {}
     for f in dataclasses.fields(cls):
         if f.name not in data:
+            if f.name in before:
+                kwargs[f.name] = before[f.name]
             continue
         value = data[f.name]
         if dataclasses.is_dataclass(hints[f.name]):

@@ -861,6 +861,33 @@ def cpu_walker(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[s
     return lines + _compared(jobs, rows, 0, "cpu_walker", "walker_7_main", figures, rel) + _pending(running)
 
 
+CPU_OBSNORM = "cpu-obsnorm-c6"  # results/CPU_OBSNORM/JOB: the MLP at 512 steps per update, statistics per node type
+CPU_OBSNORM_JOBS = tuple(job.name for job in CPU_EXPERIMENTS[CPU_OBSNORM])
+
+
+def cpu_obsnorm(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[str]:
+    """The observation normaliser's grouping on centipede_6: cpu-batch-c6's MLP at 512 steps per
+    update (statistics pooled over every node, with its later seeds) beside `run.py cpu-obsnorm-c6`
+    (the same job, statistics per node type), at the env steps both have reached."""
+    per_type = cpu_jobs(results, CPU_OBSNORM, CPU_OBSNORM_JOBS)
+    pooled, running = seeded_cpu_jobs(results, CPU_BATCH, ("mlp-c6-b512",), CPU_BATCH_SEEDS)
+    if not (per_type and pooled):
+        return []
+    jobs = {"pooled over all nodes": pooled["mlp-c6-b512"], "per node type": per_type[0]}
+    lines = [
+        "### The observation statistics, pooled or per node type (MLP on centipede_6, 2-core CPU)",
+        "",
+        "PPO's running normaliser scales each node feature by a mean and variance. Pooled over every node (what",
+        "every chapter 5 job above ran with), a feature index that holds the root's height, orientation or",
+        "velocity on the root node and a joint angle or contact force on the joints is scaled by the joints'",
+        "spread; per node type (`--ppo.obs_norm node_type`, now the default) each type has its own. The MLP at",
+        "512 steps per update with each (`experiments/run.py cpu-obsnorm-c6` for the second).",
+        "",
+    ]
+    rows = [_planned_row(jobs, "planned steps"), _seeds_row(jobs)]
+    return lines + _compared(jobs, rows, 16, "cpu_obsnorm", "centipede_6", figures, rel) + _pending(running)
+
+
 # The orderings issue 6 asks about: (claim, left job, metric, relation, right job), each job as
 # (experiment, job name in topology_runs' naming for figure 6.1), relation ">" (left above right)
 # or "≈"; "<" for KL and clipping, where lower is the claim.
@@ -1042,6 +1069,7 @@ def report(results: pathlib.Path, out: pathlib.Path) -> str:
         *chapter6(jobs["ch6-walker"], jobs["ch6-topology"], figures, rel),
         *cpu_topology(results, figures, rel),
         *cpu_walker(results, figures, rel),
+        *cpu_obsnorm(results, figures, rel),
         "## Commands",
         "",
     ]
@@ -1052,6 +1080,7 @@ def report(results: pathlib.Path, out: pathlib.Path) -> str:
         *cpu_jobs(results, CPU_TOPOLOGY, CPU_TOPOLOGY_JOBS),
         *cpu_jobs(results, CPU_TOPOLOGY_SEEDS, CPU_TOPOLOGY_JOBS),
         *cpu_jobs(results, CPU_WALKER, CPU_WALKER_JOBS),
+        *cpu_jobs(results, CPU_OBSNORM, CPU_OBSNORM_JOBS),
     ]
     for job in [*(j for exp in jobs.values() for j in exp.values()), *cpu]:
         lines.append(f"- `{job.meta['command']}` ({job.meta['device']}, {job.meta['train_wall_s']:.0f} s)")

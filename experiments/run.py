@@ -77,6 +77,10 @@ _PPO_ENVS, _PPO_ROLLOUT, _PPO_MINIBATCHES = 256, 8, 8
 _SNOWFLAKE_ENVS = {6: 64, 8: 64}  # x 8 steps: 512 steps per update
 _FROZEN_ENVS = 32  # x 8 steps: 256 steps per update
 _GPU_BATCH = {"envs": 1024, "rollout": 32}  # the ablations' 32,768 steps per seed and update
+# Chapter 5's jobs pool the observation statistics over all nodes, as every one of them did before
+# per-type statistics existed (PPOConfig.obs_norm), so that figure 5.7's jobs stay one method;
+# cpu-obsnorm-c6 measures what per-type statistics change (experiments/notes.md)
+_CENTIPEDE_OBS_NORM = "feature"
 # PPO jobs checkpoint every this many env steps per seed (rounded to whole updates), and when stopped
 PPO_CHECKPOINT_STEPS = 655_360
 _TD3_GPU = ("--physics", "fast", "--td3.num_envs", "1024", "--td3.updates_per_step", "0.0625")
@@ -113,9 +117,11 @@ def _centipede(
     suffix: str = "",
     envs: int = _PPO_ENVS,
     rollout: int = _PPO_ROLLOUT,
+    obs_norm: str = _CENTIPEDE_OBS_NORM,
 ) -> Job:
     args = ("--preset", f"{kind}-centipede20", "--morphologies", f"centipede_{n}", "--physics", "fast")
     args += ("--ppo.num_envs", str(envs), "--ppo.rollout", str(rollout), "--ppo.minibatches", str(minibatches))
+    args += ("--ppo.obs_norm", obs_norm)
     every = max(1, PPO_CHECKPOINT_STEPS // (envs * rollout))
     return Job(f"{kind}-c{n}{suffix}", "ppo", args, evals=evals, checkpoint_every=every)
 
@@ -278,6 +284,14 @@ CPU_EXPERIMENTS["cpu-batch-c6-seeds"] = tuple(
         _centipede(kind, 6, envs=64, suffix="-b512"), total_steps=1_001_472, seeds=2, first_seed=1, checkpoint_every=200
     )
     for kind in ("mlp", "snowflake", "nervenet")
+)
+# cpu-batch-c6-seeds's MLP job (seeds 0-2 as there) with the observation statistics per node type
+CPU_EXPERIMENTS["cpu-obsnorm-c6"] = (
+    dataclasses.replace(
+        _centipede("mlp", 6, envs=64, suffix="-b512-node-type", obs_norm="node_type"),
+        total_steps=1_001_472,
+        checkpoint_every=200,
+    ),
 )
 ALL_EXPERIMENTS = {**EXPERIMENTS, **CPU_EXPERIMENTS}
 

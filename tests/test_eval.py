@@ -3,7 +3,9 @@
 import dataclasses
 import json
 import os
+import pathlib
 import shutil
+import sys
 
 import jax
 import numpy as np
@@ -16,6 +18,7 @@ import train
 from amorph import rollout
 from amorph.config import Config
 from amorph.models import GraphSpec, PolicyConfig, make_policy
+from envs.morphology import NODE_TYPES
 
 TINY = tiny_config()
 ARGS = ["--episodes", "3", "--episode-length", "20"]
@@ -170,18 +173,43 @@ def test_rollout_stops_early_with_the_returns_of_the_whole_horizon():
     np.testing.assert_array_equal(lengths, whole_lengths)
 
 
+def test_normaliser_scale_reports_each_node_types_own_statistics_on_another_robot(runs):
+    """bench/normaliser_scale.py on a robot the run did not train on: one row per (type, feature)
+    of that robot's nodes, each beside its own type's statistics (mean 0, sd 1 for a type never
+    seen), the share at the clip a fraction."""
+    sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent.parent / "bench"))
+    import normaliser_scale  # noqa: PLC0415
+
+    robot = str(runs / "robot.xml")  # a root and a hinge of type "joint", which the cheetah run never saw
+    rows = normaliser_scale.scales(str(runs / "seed0"), [robot], 2, 10, 0)
+    _, env, _, _, policy_input = evaluate.policy_for(runs / "seed0", [robot], 2, 10)
+    norm = policy_input.args[0]
+    types = {NODE_TYPES[t] for t in env.morphologies[0].node_types}
+    assert {r["type"] for r in rows} == types and len(rows) == len(types) * env.feature_size
+    for r in rows:
+        t = NODE_TYPES.index(r["type"])
+        assert r["norm_mean"] == pytest.approx(float(norm.mean[t, r["feature"]]), abs=1e-6)
+        assert r["norm_sd"] == pytest.approx(float(np.sqrt(norm.var[t, r["feature"]] + 1e-8)), rel=1e-5)
+        assert 0.0 <= r["at_clip"] <= 1.0
+    unseen = [r for r in rows if float(norm.count[NODE_TYPES.index(r["type"])]) == 0]
+    assert unseen and all(r["norm_mean"] == 0.0 and r["norm_sd"] == pytest.approx(1.0) for r in unseen)
+
+
 def test_seeds_stepped_together_equal_each_seed_evaluated_alone(runs):
     # eval.py on a GPU steps the seeds of one experiment in one vmapped rollout per morphology; each seed's
     # returns and lengths must be those of the seed evaluated by itself. They are other programs (a
     # batched matmul in place of one), so float32 rounding differs; over 20 steps of contact physics
-    # it grows to about 1e-4 of returns of order 1.
+    # it grows to about 1e-4 of returns of order 1 under pooled statistics, and to about 2e-3 under
+    # the default per-type ones, which scale a near-constant feature up (after these runs' 64
+    # steps, the thigh's x offset from the root has sd 0.011 and is divided by it) and its rounding
+    # with it.
     folders = [runs / "seed0", runs / "seed1"]
     together = evaluate.evaluate_runs(folders, ["cheetah_2_back", "cheetah_2_front"], 3, False, 20, 0, together=True)
     for folder, table in zip(folders, together, strict=True):
         alone = evaluate.evaluate_run(folder, ["cheetah_2_back", "cheetah_2_front"], 3, False, 20, 0)
         assert list(table) == list(alone) == ["cheetah_2_back", "cheetah_2_front"]
         for name, (returns, lengths) in alone.items():
-            np.testing.assert_allclose(table[name][0], returns, rtol=1e-3, atol=1e-3)
+            np.testing.assert_allclose(table[name][0], returns, rtol=5e-3, atol=5e-3)
             np.testing.assert_array_equal(table[name][1], lengths)
     # The seeds differ, so the test compares two policies, not one twice.
     assert not np.allclose(together[0]["cheetah_2_back"][0], together[1]["cheetah_2_back"][0])

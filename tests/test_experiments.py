@@ -238,7 +238,10 @@ def test_report_adds_the_later_seeds_of_the_cpu_batch_runs(tmp_path):
     more = _listed(report.CPU_BATCH_SEEDS)
     # seed 0's settings: the three policies at 64 environments x 8 steps, seeds 1 and 2 after it
     assert set(more) == {"mlp-c6-b512", "snowflake-c6-b512", "nervenet-c6-b512"}
-    settings = "--ppo.num_envs 64 --ppo.rollout 8 --ppo.minibatches 8 --seeds 2 --total_steps 1001472 --seed 1"
+    settings = (
+        "--ppo.num_envs 64 --ppo.rollout 8 --ppo.minibatches 8 --ppo.obs_norm feature --seeds 2 --total_steps 1001472"
+        " --seed 1"
+    )
     assert all(settings in command for command in more.values())
     mlp = more["mlp-c6-b512"].replace("--seeds 2", "--seeds 1").replace(" --seed 1", "")
     snowflake = more["snowflake-c6-b512"].replace("--seeds 2", "--seeds 1").replace(" --seed 1", "")
@@ -255,6 +258,24 @@ def test_report_adds_the_later_seeds_of_the_cpu_batch_runs(tmp_path):
     # at 4,608 steps: seeds 46.08, 92.16, 138.24, mean 92.16; Snowflake 1.0
     assert "All at 4,608 env steps per seed" in text and "| episode return | 92.2 | 1.0 |" in text
     assert "*partial*, not yet in the table: seeds 1 and 2 of snowflake-c6-b512 at 1,024 of 1,000 env steps." in text
+
+
+def test_report_sets_the_per_type_normaliser_beside_the_pooled_mlp_at_their_common_steps(tmp_path):
+    results = tmp_path / "results"
+    ((name, command),) = _listed(report.CPU_OBSNORM).items()
+    assert "--ppo.obs_norm node_type --seeds 3" in command  # the pooled job's settings otherwise
+    pooled = _listed(report.CPU_BATCH_SEEDS)["mlp-c6-b512"]
+    assert "--ppo.obs_norm feature" in pooled
+    rows = [[(s, 1.0, 0.01) for s in range(512, 5120, 512)]]
+    _job(results / report.CPU_BATCH / "mlp-c6-b512", "partial", rows, command=pooled)
+    per_type = [[(s, k, 0.01) for s in range(512, 3072, 512)] for k in (2.0, 4.0, 6.0)]
+    _job(results / report.CPU_OBSNORM / name, "partial", per_type, command=command)
+    text = report.report(results, tmp_path / "docs" / "results.md")
+    section = text.split("### The observation statistics, pooled or per node type")[1].split("## Commands")[0]
+    assert "| | pooled over all nodes | per node type |" in section and "| seeds | 1 | 3 |" in section
+    # at the shorter run's 2,560 steps: 1.0 against the mean of 2, 4, 6
+    assert "All at 2,560 env steps per seed" in section and "| episode return | 1.0 | 4.0 |" in section
+    assert f"- `{command}` (test, 1 s)" in text
 
 
 def test_report_reads_figure_5_6_from_the_sweep_jobs_lanes(tmp_path):

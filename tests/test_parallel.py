@@ -318,6 +318,16 @@ def _child(out: pathlib.Path) -> None:
     mean = sharded(*settled(jax.device_put((jnp.asarray(nodes), jnp.asarray(mask)), where)))
     np.testing.assert_allclose(mean[0], nodes[mask].mean(0), rtol=1e-5)
     np.testing.assert_allclose(mean[1], mean[0])
+    # So do per-type statistics, type by type.
+    types = rng.integers(0, 3, size=mask.shape).astype(np.int32)
+
+    def fold_typed(n, m, g):
+        return Normalizer.create(4, groups=3).update(n[0], m[0], DEVICE_AXIS, g[0]).mean[None]
+
+    typed = jax.jit(jax.shard_map(fold_typed, mesh=mesh, in_specs=(spec,) * 3, out_specs=spec))
+    mean = typed(*settled(jax.device_put((jnp.asarray(nodes), jnp.asarray(mask), jnp.asarray(types)), where)))
+    for t in range(3):
+        np.testing.assert_allclose(mean[0, t], nodes[mask & (types == t)].mean(0), rtol=1e-5)
     # PPO over two devices x two seeds learns the bandit, and the replicas stay identical.
     runner = Lifted(_bandit_ppo(2, num_envs=16), seeds=[0, 1], devices=2)
     state, update = runner.init(), runner.update()

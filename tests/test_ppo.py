@@ -2,6 +2,7 @@
 
 import csv
 import dataclasses
+import json
 import os
 import pathlib
 import shutil
@@ -22,12 +23,21 @@ import train
 from amorph import checkpoint
 from amorph import logging as logging_lib
 from amorph.algos.common import episode_metrics
-from amorph.algos.ppo import PPOConfig, clipped_surrogate, compute_gae, flattened, gaussian_kl, gaussian_logp
+from amorph.algos.ppo import (
+    PPOConfig,
+    clipped_surrogate,
+    compute_gae,
+    flattened,
+    gaussian_kl,
+    gaussian_logp,
+    normalized,
+)
 from amorph.config import Config, flags, from_args, parser
 from amorph.logging import RunLogger
 from amorph.logging import line as progress_line
 from amorph.models import PolicyConfig
 from amorph.normalizer import Normalizer
+from envs.batch import GraphObs
 
 
 def test_gae_matches_a_python_loop_with_truncation_and_termination():
@@ -133,6 +143,57 @@ def test_normalizer_ignores_padded_nodes():
     assert float(norm.count) == 8
     out = norm(jnp.asarray(nodes), jnp.asarray(mask))
     np.testing.assert_array_equal(np.asarray(out)[~mask], 0.0)
+
+
+def test_normalizer_per_node_type_by_hand():
+    """Each node folds into and is scaled by its own type's statistics, padding never counts, two
+    batches merge to the statistics of both, and a type never seen keeps mean 0 and variance 1."""
+    rng = np.random.default_rng(2)
+    nodes = rng.normal(size=(2, 5, 3)).astype(np.float32)
+    nodes[1, 3:] = 1e3  # padding holds garbage
+    mask = np.array([[1, 1, 1, 1, 1], [1, 1, 1, 0, 0]], bool)
+    types = np.array([[0, 2, 2, 2, 0], [0, 2, 2, 0, 0]], np.int32)
+    norm = Normalizer.create(3, groups=4)
+    for row in (slice(0, 1), slice(1, 2)):
+        norm = norm.update(jnp.asarray(nodes[row]), jnp.asarray(mask[row]), groups=jnp.asarray(types[row]))
+    for t, n in ((0, 3), (2, 5)):
+        real = nodes[mask & (types == t)]
+        assert len(real) == n and float(norm.count[t]) == n
+        np.testing.assert_allclose(norm.mean[t], real.mean(0), rtol=1e-5, atol=1e-6)
+        np.testing.assert_allclose(norm.var[t], real.var(0), rtol=1e-4)
+    for t in (1, 3):
+        assert float(norm.count[t]) == 0
+        np.testing.assert_array_equal(norm.mean[t], 0.0) and np.testing.assert_array_equal(norm.var[t], 1.0)
+    out = np.asarray(norm(jnp.asarray(nodes), jnp.asarray(mask), 5.0, jnp.asarray(types)))
+    want = (nodes[0, 1] - np.asarray(norm.mean[2])) / np.sqrt(np.asarray(norm.var[2]) + 1e-8)
+    np.testing.assert_allclose(out[0, 1], np.clip(want, -5, 5), rtol=1e-5)
+    np.testing.assert_array_equal(out[~mask], 0.0)
+    with pytest.raises(ValueError, match="node's type"):
+        norm(jnp.asarray(nodes), jnp.asarray(mask))
+
+
+def test_policy_input_reads_the_types_of_the_batch_it_acts_on():
+    """normalized() picks each node's type from the acting batch's table by morphology id, so a
+    policy acting zero-shot on other robots scales their nodes by their own types' statistics."""
+    norm = Normalizer(
+        jnp.asarray([[0.0, 0.0], [10.0, 10.0]]), jnp.asarray([[1.0, 1.0], [4.0, 4.0]]), jnp.asarray([1.0, 1.0])
+    )
+    obs = GraphObs(jnp.full((2, 2, 2), 10.0), jnp.ones((2, 2), bool), jnp.asarray([1, 0]))
+    table = jnp.asarray([[0, 0], [1, 0]])  # morphology 1's first node is of type 1
+    out = np.asarray(normalized(norm, 5.0, table, obs).nodes)
+    np.testing.assert_allclose(out[0, 0], 0.0, atol=1e-6)  # type 1: (10 - 10) / 2
+    np.testing.assert_allclose(out[[0, 1, 1], [1, 0, 1]], 5.0)  # type 0: (10 - 0) / 1, clipped
+
+
+def test_a_saved_config_that_predates_obs_norm_runs_pooled_statistics():
+    """Runs saved before ppo.obs_norm existed pooled the statistics: their config.json resumes so
+    (PPOConfig.SAVED_BEFORE); a new run takes per-type statistics."""
+    saved = json.loads(Config().to_json())
+    del saved["ppo"]["obs_norm"]
+    assert Config.from_json(json.dumps(saved)).ppo.obs_norm == "feature"
+    assert Config().ppo.obs_norm == "node_type"
+    with pytest.raises(ValueError, match="ppo.obs_norm"):
+        PPOConfig(obs_norm="per_node")
 
 
 def test_config_errors_name_the_field():
@@ -365,6 +426,9 @@ def test_checkpoint_of_another_model_is_refused(tmp_path):
     learner = train.build(other)
     with pytest.raises(ValueError, match="does not match this model"):
         checkpoint.restore(checkpoint.manager(tmp_path / "run"), learner.init(jax.random.PRNGKey(0)))
+    pooled = train.build(dataclasses.replace(TINY, ppo=dataclasses.replace(TINY.ppo, obs_norm="feature")))
+    with pytest.raises(ValueError, match="does not match this model.*normalizer"):
+        checkpoint.restore(checkpoint.manager(tmp_path / "run"), pooled.init(jax.random.PRNGKey(0)))
     with pytest.raises(FileNotFoundError, match="no config.json"):
         checkpoint.read_config(tmp_path / "nothing")
 

@@ -10,6 +10,7 @@ Multi-task loss is unitary scalarisation: one mean over all samples of all morph
 from __future__ import annotations
 
 import dataclasses
+import typing
 from typing import Any
 
 import jax
@@ -20,9 +21,13 @@ from flax import struct
 
 from amorph.algos.common import action_mask, device_keys, episode_metrics, kept_graph, lane_graph, pmean
 from amorph.models import Policy, frozen_optimizer, make_graph_value
-from amorph.models.common import MLP
+from amorph.models.common import MLP, NUM_NODE_TYPES
 from amorph.normalizer import Normalizer
 from envs.batch import GraphObs
+
+# How the running observation normaliser groups nodes: per node type (a root's height and a joint's
+# angle are scaled apart), or pooled over every node of every type.
+OBS_NORMS = ("node_type", "feature")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -40,6 +45,10 @@ class PPOConfig:
     value_coef: float = 0.5  # value-loss weight
     obs_clip: float = 5.0  # normalised observations are clipped to +-obs_clip
     value: str = "mlp"  # critic: "mlp" on the flat observation, or "graph" (the policy's network kind)
+    obs_norm: str = "node_type"  # observation statistics per node type, or "feature": pooled over all nodes
+    # What a saved config.json that predates a field ran with (amorph.config.from_dict): runs
+    # before per-type statistics pooled every node's features.
+    SAVED_BEFORE: typing.ClassVar[dict] = {"obs_norm": "feature"}
 
     def __post_init__(self):
         for name in ("num_envs", "rollout", "epochs", "minibatches"):
@@ -53,6 +62,8 @@ class PPOConfig:
             raise ValueError(f"ppo.value must be 'mlp' or 'graph', got {self.value!r}")
         if self.lr <= 0:
             raise ValueError(f"ppo.lr must be > 0, got {self.lr}")
+        if self.obs_norm not in OBS_NORMS:
+            raise ValueError(f"ppo.obs_norm must be one of {', '.join(OBS_NORMS)}, got {self.obs_norm!r}")
 
 
 class ValueMLP(nn.Module):
@@ -140,9 +151,10 @@ def clipped_surrogate(ratio: jax.Array, advantage: jax.Array, clip: float) -> ja
     return jnp.minimum(ratio * advantage, jnp.clip(ratio, 1 - clip, 1 + clip) * advantage).mean()
 
 
-def normalized(normalizer: Normalizer, clip: float, obs: GraphObs) -> GraphObs:
-    """What a PPO policy sees: node features through the running normaliser, clipped to +-clip."""
-    return obs.replace(nodes=normalizer(obs.nodes, obs.mask, clip))
+def normalized(normalizer: Normalizer, clip: float, node_types: jax.Array, obs: GraphObs) -> GraphObs:
+    """What a PPO policy sees: node features through the running normaliser, clipped to +-clip;
+    `node_types` [K, N] are the batch's types by morphology (read where the normaliser is per type)."""
+    return obs.replace(nodes=normalizer(obs.nodes, obs.mask, clip, node_types[obs.morph_id]))
 
 
 def ppo_loss(params, policy: Policy, value_fn, batch: dict, config: PPOConfig):
@@ -215,15 +227,22 @@ class PPO:
         """[B] state values of (normalised) observations."""
         return self.value_module.apply(params, obs.nodes, obs.mask, self.policy.graph(obs.morph_id))
 
+    def node_types(self, obs: GraphObs) -> jax.Array:
+        """[B, N] each node's type (NODE_TYPES index), what a per-type normaliser groups by."""
+        return jnp.asarray(self.policy.spec.node_types)[obs.morph_id]
+
     def normalize(self, normalizer: Normalizer, obs: GraphObs) -> GraphObs:
         """What the policy sees: node features through the running normaliser."""
-        return normalized(normalizer, self.config.obs_clip, obs)
+        return normalized(normalizer, self.config.obs_clip, jnp.asarray(self.policy.spec.node_types), obs)
 
-    def policy_input(self, state: TrainState):
+    def policy_input(self, state: TrainState, policy: Policy | None = None):
         """obs -> what the trained policy acts on (eval.py, rendering); a pytree holding the
         normaliser, so a jitted rollout takes it as an argument, not as constants of its program; its
-        function is one for all learners, so one rollout serves every seed's checkpoint."""
-        return jax.tree_util.Partial(normalized, state.normalizer, self.config.obs_clip)
+        function is one for all learners, so one rollout serves every seed's checkpoint. `policy`:
+        the one that acts, where its batch is not the training one (zero-shot), whose node types
+        the observations' morphology ids index."""
+        types = jnp.asarray((policy or self.policy).spec.node_types)
+        return jax.tree_util.Partial(normalized, state.normalizer, self.config.obs_clip, types)
 
     def init(
         self, key: jax.Array, device: int | jax.Array = 0, variant: int | jax.Array = 0, env_state=None
@@ -241,7 +260,8 @@ class PPO:
             "policy": self.policy.init(k_pi, obs),
             "value": self.value_module.init(k_v, obs.nodes, obs.mask, self.policy.graph(obs.morph_id)),
         }
-        normalizer = Normalizer.create(self.env.feature_size)
+        groups = NUM_NODE_TYPES if self.config.obs_norm == "node_type" else 0
+        normalizer = Normalizer.create(self.env.feature_size, groups)
         opt_state = self._optimizer(params, variant).init(params)
         zero = jnp.zeros((), jnp.int32)
         return TrainState(params, opt_state, normalizer, env_state, k_run, zero, zero)
@@ -252,7 +272,8 @@ class PPO:
         def one_step(carry, key):
             env_state, normalizer = carry
             obs = env_state.obs
-            normalizer = normalizer.update(obs.nodes, obs.mask, self.axis_name)
+            types = self.node_types(obs)
+            normalizer = normalizer.update(obs.nodes, obs.mask, self.axis_name, types)
             nobs = self.normalize(normalizer, obs)
             action, extras = self.policy.act(state.params["policy"], nobs, key)
             logp = gaussian_logp(action, extras["mean"], extras["log_std"], action_mask(self.policy.spec, nobs))
@@ -260,7 +281,7 @@ class PPO:
             nxt = self.env.step(env_state, action)
             if self.graph_lanes:
                 nxt = kept_graph(env_state, nxt)
-            final = normalizer(nxt.info["last_obs"], obs.mask, config.obs_clip)
+            final = normalizer(nxt.info["last_obs"], obs.mask, config.obs_clip, types)
             record = Rollout(
                 obs=nobs.nodes,
                 mask=obs.mask,
@@ -303,7 +324,7 @@ class PPO:
         c = self.config
         key, k_roll, k_perm = jax.random.split(state.key, 3)
         env_state, normalizer, ro = self._rollout(state, k_roll)
-        last_obs = normalizer(env_state.obs.nodes, env_state.obs.mask, c.obs_clip)
+        last_obs = normalizer(env_state.obs.nodes, env_state.obs.mask, c.obs_clip, self.node_types(env_state.obs))
         last_value = self.value_fn(state.params["value"], env_state.obs.replace(nodes=last_obs))
         adv, ret = compute_gae(ro.reward, ro.value, ro.done, ro.truncation, ro.final_value, last_value, c.gamma, c.lam)
         flat = flattened(ro, advantage=adv, **{"return": ret})

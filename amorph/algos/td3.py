@@ -179,8 +179,9 @@ class TD3:
         empty = jax.eval_shape(lambda: Replay.empty(*shape))
         return sum(x.size * x.dtype.itemsize for x in jax.tree.leaves(empty))
 
-    def policy_input(self, state: TD3State):
-        """obs -> what the trained policy acts on: TD3 acts on raw features, as SMP and Amorpheus."""
+    def policy_input(self, state: TD3State, policy=None):
+        """obs -> what the trained policy acts on: TD3 acts on raw features, as SMP and Amorpheus
+        (`policy`, the one that acts, as PPO's, changes nothing here)."""
         return jax.tree_util.Partial(_raw_features)
 
     def actor(self, params, obs: GraphObs) -> jax.Array:
