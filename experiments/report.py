@@ -847,18 +847,22 @@ def cpu_walker(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[s
     if not (amorpheus and smp):
         return []
     jobs = {"Amorpheus": amorpheus[0], "SMP": smp["smp-morphology"]}
-    lines = [
-        "### Amorpheus and SMP on walker_7_main (2-core CPU)",
-        "",
+    text = [
         "Figure 6.4's question at the size of the topology runs above: TD3 on walker_7_main alone, 8",
         "environments, one gradient step per 4 environment steps, the thesis's warm-up and batch; Amorpheus",
         "(`experiments/run.py cpu-walker-amorpheus`) beside the SMP job of the table above (its morphology",
         "graph). The thesis trains both on all of walker++ at once, where Amorpheus beats SMP; one walker",
         "tests only how well each learns a single body, not the multi-morphology setting itself.",
-        "",
     ]
+    heading = "Amorpheus and SMP on walker_7_main (2-core CPU)"
+    return _pair_section(heading, text, jobs, (0, "cpu_walker", "walker_7_main", figures, rel), running)
+
+
+def _pair_section(heading: str, text: list[str], jobs: dict[str, Job], compared: tuple, running: dict) -> list[str]:
+    """A CPU section of two jobs side by side: its heading and text, then `_compared(jobs, rows,
+    *compared)` with the planned steps and seeds as its rows, then the later seeds still running."""
     rows = [_planned_row(jobs, "planned steps"), _seeds_row(jobs)]
-    return lines + _compared(jobs, rows, 0, "cpu_walker", "walker_7_main", figures, rel) + _pending(running)
+    return [f"### {heading}", "", *text, "", *_compared(jobs, rows, *compared), *_pending(running)]
 
 
 CPU_OBSNORM = "cpu-obsnorm-c6"  # results/CPU_OBSNORM/JOB: the MLP at 512 steps per update, statistics per node type
@@ -874,18 +878,15 @@ def cpu_obsnorm(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[
     if not (per_type and pooled):
         return []
     jobs = {"pooled over all nodes": pooled["mlp-c6-b512"], "per node type": per_type[0]}
-    lines = [
-        "### The observation statistics, pooled or per node type (MLP on centipede_6, 2-core CPU)",
-        "",
+    text = [
         "PPO's running normaliser scales each node feature by a mean and variance. Pooled over every node (what",
         "every chapter 5 job above ran with), a feature index that holds the root's height, orientation or",
         "velocity on the root node and a joint angle or contact force on the joints is scaled by the joints'",
         "spread; per node type (`--ppo.obs_norm node_type`, now the default) each type has its own. The MLP at",
         "512 steps per update with each (`experiments/run.py cpu-obsnorm-c6` for the second).",
-        "",
     ]
-    rows = [_planned_row(jobs, "planned steps"), _seeds_row(jobs)]
-    return lines + _compared(jobs, rows, 16, "cpu_obsnorm", "centipede_6", figures, rel) + _pending(running)
+    heading = "The observation statistics, pooled or per node type (MLP on centipede_6, 2-core CPU)"
+    return _pair_section(heading, text, jobs, (16, "cpu_obsnorm", "centipede_6", figures, rel), running)
 
 
 # The orderings issue 6 asks about: (claim, left job, metric, relation, right job), each job as
