@@ -109,10 +109,34 @@ def restore(mngr: ocp.CheckpointManager, like):
     try:
         restored = mngr.restore(step, args=ocp.args.StandardRestore(abstract))
     except Exception as err:  # noqa: BLE001 (orbax and tensorstore raise plain Exceptions on bad data)
-        reason = str(err).strip().splitlines()[0][:300] if str(err).strip() else type(err).__name__
+        reason = _shape_mismatch(mngr, step, abstract)
+        if reason is None:
+            reason = str(err).strip().splitlines()[0][:300] if str(err).strip() else type(err).__name__
         where = f"{mngr.directory}: checkpoint {step}"
         raise ValueError(f"{where} does not match this model or is corrupt ({reason})") from None
     return jax.tree.map(lambda saved, x: jnp.zeros(x.shape, x.dtype) if x.size == 0 else saved, restored, like)
+
+
+def _leaf_names(tree) -> dict[str, tuple]:
+    """{'a.b.0': shape} of a tree's leaves, whether its nodes are dicts, dataclasses or sequences."""
+    out = {}
+    for path, leaf in jax.tree_util.tree_leaves_with_path(tree):
+        name = ".".join(str(getattr(k, "key", getattr(k, "name", getattr(k, "idx", k)))) for k in path)
+        out[name] = tuple(getattr(leaf, "shape", ()) or ())
+    return out
+
+
+def _shape_mismatch(mngr: ocp.CheckpointManager, step: int, abstract) -> str | None:
+    """The first leaf whose saved shape differs from this model's, named, or None (the saved tree's
+    metadata unreadable, or every shape the same)."""
+    try:
+        saved = _leaf_names(mngr.item_metadata(step))
+    except Exception:  # noqa: BLE001 (then the restore's own error stands)
+        return None
+    for name, shape in _leaf_names(abstract).items():
+        if name in saved and saved[name] != shape:
+            return f"{name} has shape {saved[name]} in the checkpoint, {shape} in this model"
+    return None
 
 
 NOT_PORTABLE = ("env_state", "replay")  # left out of a portable export, rebuilt afresh on resume
