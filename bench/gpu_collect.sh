@@ -23,7 +23,8 @@ python experiments/run.py --carry-pack /tmp/runs.tgz experiments/resume.tgz
 tar -xzf "$src/results.tgz"
 # the cache of the call's card replaces that card's in .carry/CARD/; other cards' stay, and a call
 # whose cache did not come back leaves its card's as it was
-slug=$(tr -c 'A-Za-z0-9\n' '_' < "$src/card.txt" | head -1)
+OUT=$src . bench/gpu_common.sh  # card_slug (its result folder is the call's own)
+slug=$(card_slug "$src/card.txt")
 rm -f .carry/jobcache.tgz.part-*  # the layout before caches were kept per card
 if ls "$src"/jobcache.tgz.part-* > /dev/null 2>&1; then
     rm -rf ".carry/$slug"

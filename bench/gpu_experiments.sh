@@ -28,7 +28,7 @@ export JAX_COMPILATION_CACHE_DIR=/tmp/jobcache
 card | tee "$out/card.txt"
 # The jobs' compilation cache is kept per card (.carry/CARD/): its keys hold the card, so another
 # card's programs are only misses.
-carried=.carry/$(tr -c 'A-Za-z0-9\n' '_' < "$out/card.txt")
+carried=.carry/$(card_slug "$out/card.txt")
 ls "$carried"/jobcache.tgz.part-* > /dev/null 2>&1 && cat "$carried"/jobcache.tgz.part-* | tar --keep-newer-files -xzf - -C /tmp 2>/dev/null
 # Every entry's access time set back to its modification time, so that its first read in this call
 # marks it (relatime updates an access time that is not later than the change time, which touch
