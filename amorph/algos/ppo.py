@@ -151,6 +151,11 @@ def clipped_surrogate(ratio: jax.Array, advantage: jax.Array, clip: float) -> ja
     return jnp.minimum(ratio * advantage, jnp.clip(ratio, 1 - clip, 1 + clip) * advantage).mean()
 
 
+def type_table(policy: Policy) -> jax.Array:
+    """[K, N] the node types (NODE_TYPES index) of the policy's batch, by morphology id."""
+    return jnp.asarray(policy.spec.node_types)
+
+
 def normalized(normalizer: Normalizer, clip: float, node_types: jax.Array, obs: GraphObs) -> GraphObs:
     """What a PPO policy sees: node features through the running normaliser, clipped to +-clip;
     `node_types` [K, N] are the batch's types by morphology (read where the normaliser is per type)."""
@@ -229,11 +234,11 @@ class PPO:
 
     def node_types(self, obs: GraphObs) -> jax.Array:
         """[B, N] each node's type (NODE_TYPES index), what a per-type normaliser groups by."""
-        return jnp.asarray(self.policy.spec.node_types)[obs.morph_id]
+        return type_table(self.policy)[obs.morph_id]
 
     def normalize(self, normalizer: Normalizer, obs: GraphObs) -> GraphObs:
         """What the policy sees: node features through the running normaliser."""
-        return normalized(normalizer, self.config.obs_clip, jnp.asarray(self.policy.spec.node_types), obs)
+        return normalized(normalizer, self.config.obs_clip, type_table(self.policy), obs)
 
     def policy_input(self, state: TrainState, policy: Policy | None = None):
         """obs -> what the trained policy acts on (eval.py, rendering); a pytree holding the
@@ -241,7 +246,7 @@ class PPO:
         function is one for all learners, so one rollout serves every seed's checkpoint. `policy`:
         the one that acts, where its batch is not the training one (zero-shot), whose node types
         the observations' morphology ids index."""
-        types = jnp.asarray((policy or self.policy).spec.node_types)
+        types = type_table(policy or self.policy)
         return jax.tree_util.Partial(normalized, state.normalizer, self.config.obs_clip, types)
 
     def init(
