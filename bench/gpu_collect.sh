@@ -24,9 +24,10 @@ tar -xzf "$src/results.tgz"
 # The call's cache is merged into its card's in .carry/CARD/ (its entries over the carried ones);
 # other cards' stay, and a call whose cache did not come back leaves its card's as it was. A call
 # sends back only the entries it read or wrote, and a warm call reads few: the 74 programs of a
-# resume from a whole checkpoint, not the 1,068 a fresh machine's resume from a portable export
-# compiles (seventieth attempt). Kept alone, the warm call's set made the next fresh machine
-# compile again. Where the union would not fit a call, the call's own set replaces the card's.
+# resume from a whole checkpoint, not the eager programs of the fresh state that a fresh machine's
+# resume from a portable export builds (bench/RESULTS.md, seventieth attempt). Kept alone, the
+# warm call's set dropped those after every chain. Where the union would not fit a call, the
+# call's own set replaces the card's.
 OUT=$src . bench/gpu_common.sh  # card_slug (its result folder is the call's own)
 slug=$(card_slug "$src/card.txt")
 rm -f .carry/jobcache.tgz.part-*  # the layout before caches were kept per card

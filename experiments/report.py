@@ -432,6 +432,49 @@ def chapter5(jobs: dict[str, Job], figures: pathlib.Path, rel: str) -> list[str]
     return lines + [""]
 
 
+def node_type(pooled: dict[str, Job], typed: dict[str, Job], figures: pathlib.Path, rel: str) -> list[str]:
+    """Figure 5.7's jobs again with the observation statistics per node type (ch5-node-type) beside
+    the pooled ones (ch5-scaling), each pair at the env steps both have reached."""
+    lines = [
+        "### Figure 5.7 with the observation statistics per node type",
+        "",
+        "ch5-scaling's jobs scale every node's features by statistics pooled over all nodes, so on",
+        "centipede_n the root's height, orientation and velocities reach the policy scaled by the joints'",
+        "spread (experiments/notes.md); ch5-node-type runs the same jobs with statistics per node type",
+        "(`--ppo.obs_norm node_type`, the default since 2026-12-25). Each pair over the last 10% of the",
+        "env steps both have reached (mean over seeds, s.e.).",
+        "",
+    ]
+    if not typed:
+        return lines + ["Not run yet.", ""]
+    lines += [
+        "| job | steps per seed | return, pooled | return, per type | `policy_kl`, pooled | `policy_kl`, per type |",
+        "|---|---|---|---|---|---|",
+    ]
+    for name, job in typed.items():
+        other = pooled.get(name)
+        upto = min(job.meta["env_steps"], other.meta["env_steps"]) if other else job.meta["env_steps"]
+        cells = []
+        for metric in ("mean_return", "policy_kl"):
+            for side in (other, job):
+                cells.append(_fmt(*side.final(metric, 0.1, upto)[:2]) if side else "—")
+        mark = " *partial*" if job.partial or (other and other.partial) else ""
+        lines.append(f"| {name} | {upto:,}{mark} | " + " | ".join(cells) + " |")
+    lines.append("")
+    for n in CENTIPEDES:
+        groups = {}
+        for kind, label in KINDS.items():
+            if f"{kind}-c{n}" in typed:
+                if f"{kind}-c{n}" in pooled:
+                    groups[f"{label}, pooled"] = pooled[f"{kind}-c{n}"]
+                groups[f"{label}, per type"] = typed[f"{kind}-c{n}"]
+        if groups:
+            path = figures / f"fig5_7_node_type_c{n}.png"
+            _plot_curves(groups, "mean_return", f"centipede_{n}, pooled and per-type statistics", path, "episode return")
+            lines.append(f"![centipede_{n}, per type]({rel}/{path.name})")
+    return lines + [""]
+
+
 def _frozen_ordering(sets: dict[str, Job]) -> list[str]:
     """Figure 5.6's claim beside the order the sets' final returns are in here."""
     finals = {name: job.final("mean_return")[0] for name, job in sets.items()}
@@ -1063,6 +1106,7 @@ def report(results: pathlib.Path, out: pathlib.Path) -> str:
         "",
         *claims(jobs, cpu_runs(results)),
         *chapter5(jobs["ch5-scaling"], figures, rel),
+        *node_type(jobs["ch5-scaling"], jobs["ch5-node-type"], figures, rel),
         *minibatch(jobs, figures, rel),
         *cpu_batch(results, figures, rel),
         *frozen(jobs["ch5-frozen"], figures, rel),

@@ -77,9 +77,10 @@ _PPO_ENVS, _PPO_ROLLOUT, _PPO_MINIBATCHES = 256, 8, 8
 _SNOWFLAKE_ENVS = {6: 64, 8: 64}  # x 8 steps: 512 steps per update
 _FROZEN_ENVS = 32  # x 8 steps: 256 steps per update
 _GPU_BATCH = {"envs": 1024, "rollout": 32}  # the ablations' 32,768 steps per seed and update
-# Chapter 5's jobs pool the observation statistics over all nodes, as every one of them did before
-# per-type statistics existed (PPOConfig.obs_norm), so that figure 5.7's jobs stay one method;
-# cpu-obsnorm-c6 measures what per-type statistics change (experiments/notes.md)
+# ch5-scaling's and ch5-frozen's jobs pool the observation statistics over all nodes, as every one
+# of them did before per-type statistics existed (PPOConfig.obs_norm), so that those jobs stay one
+# method; ch5-node-type repeats ch5-scaling per type, and cpu-obsnorm-c6 measures on the CPU what
+# per-type statistics change (experiments/notes.md)
 _CENTIPEDE_OBS_NORM = "feature"
 # PPO jobs checkpoint every this many env steps per seed (rounded to whole updates), and when stopped
 PPO_CHECKPOINT_STEPS = 655_360
@@ -201,17 +202,22 @@ def _nervenet_sweep(topologies: tuple[str, ...]) -> Job:
     return dataclasses.replace(base, name=name, args=base.args + ("--policy.topology_sweep", ",".join(topologies)))
 
 
+def _scaling_job(kind: str, n: int, obs_norm: str = _CENTIPEDE_OBS_NORM) -> Job:
+    """Figure 5.7's job of `kind` on centipede_n (with figure 5.8's transfer eval on centipede_20)."""
+    envs = _SNOWFLAKE_ENVS.get(n, _PPO_ENVS) if kind == "snowflake" else _PPO_ENVS
+    return _centipede(kind, n, evals=_TRANSFER_EVAL if n == 20 else (), envs=envs, obs_norm=obs_norm)
+
+
 EXPERIMENTS: dict[str, tuple[Job, ...]] = {
     # figure 5.7 and table 5.1 / figure 5.11 (KL and clipped fraction are in every progress.csv);
     # figure 5.8 from the evals of the centipede_20 jobs
-    "ch5-scaling": tuple(
-        _centipede(
-            kind,
-            n,
-            evals=_TRANSFER_EVAL if n == 20 else (),
-            envs=_SNOWFLAKE_ENVS.get(n, _PPO_ENVS) if kind == "snowflake" else _PPO_ENVS,
-        )
-        for n in CENTIPEDES
+    "ch5-scaling": tuple(_scaling_job(kind, n) for n in CENTIPEDES for kind in ("snowflake", "mlp", "nervenet")),
+    # the same jobs with the observation statistics kept per node type (the default since
+    # 2026-12-25), under a folder of their own so that no pooled result is written over; the
+    # centipede_20 ones first, whose root the pooled statistics diluted most
+    "ch5-node-type": tuple(
+        _scaling_job(kind, n, obs_norm="node_type")
+        for n in sorted(CENTIPEDES, key=lambda n: n != 20)
         for kind in ("snowflake", "mlp", "nervenet")
     ),
     # the centipede_20 Snowflake job at GPU-sized batches, 32,768 steps per update (16x fewer updates):

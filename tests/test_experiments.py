@@ -278,6 +278,27 @@ def test_report_sets_the_per_type_normaliser_beside_the_pooled_mlp_at_their_comm
     assert f"- `{command}` (test, 1 s)" in text
 
 
+def test_report_sets_the_per_type_chapter_5_jobs_beside_the_pooled_ones_at_their_common_steps(tmp_path):
+    results = tmp_path / "results"
+    # the same twelve jobs, only the normaliser differs; the centipede_20 ones listed first
+    pooled = {j.name: run.command(j, "d", 1000, "full") for j in run.EXPERIMENTS["ch5-scaling"]}
+    typed = {j.name: run.command(j, "d", 1000, "full") for j in run.EXPERIMENTS["ch5-node-type"]}
+    assert list(typed)[:3] == ["snowflake-c20", "mlp-c20", "nervenet-c20"] and set(typed) == set(pooled)
+    for name, command in typed.items():
+        assert "node_type" in command and [a if a != "node_type" else "feature" for a in command] == pooled[name]
+    # pooled MLP on centipede_20 at return 1 to 1,000 steps; per type at 2 and 4 (two seeds) to 500
+    _job(results / "ch5-scaling" / "mlp-c20", "finished", [[(s, 1.0, 0.01) for s in range(100, 1100, 100)]])
+    rows = lambda r: [(s, r, 0.02) for s in range(100, 600, 100)]  # noqa: E731
+    _job(results / "ch5-node-type" / "mlp-c20", "partial", [rows(2.0), rows(4.0)])
+    text = report.report(results, tmp_path / "docs" / "results.md")
+    section = text.split("### Figure 5.7 with the observation statistics per node type")[1].split("\n### ")[0]
+    # over the last 10% of the 500 steps both reached: 1.0 pooled, mean (s.e.) of 2 and 4 per type
+    assert "| mlp-c20 | 500 *partial* | 1.000 | 3.000 (1.000) | 0.020 | 0.040 (0.000) |" in section
+    assert "![centipede_20, per type](media/results/fig5_7_node_type_c20.png)" in section
+    assert (tmp_path / "docs" / "media" / "results" / "fig5_7_node_type_c20.png").stat().st_size > 0
+    assert "| ch5-node-type/mlp-c20 | partial |" in text and "| ch5-node-type/mlp-c6 | not run yet |" in text
+
+
 def test_report_reads_figure_5_6_from_the_sweep_jobs_lanes(tmp_path):
     """The ch5-frozen job's results hold a folder per frozen set (run.py copies each lane's
     progress.csv to frozen-<groups>/seed_<n>.csv); the figure's table names each by the group it trains."""
