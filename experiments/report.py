@@ -470,7 +470,8 @@ def node_type(pooled: dict[str, Job], typed: dict[str, Job], figures: pathlib.Pa
                 groups[f"{label}, per type"] = typed[f"{kind}-c{n}"]
         if groups:
             path = figures / f"fig5_7_node_type_c{n}.png"
-            _plot_curves(groups, "mean_return", f"centipede_{n}, pooled and per-type statistics", path, "episode return")
+            title = f"centipede_{n}, pooled and per-type statistics"
+            _plot_curves(groups, "mean_return", title, path, "episode return")
             lines.append(f"![centipede_{n}, per type]({rel}/{path.name})")
     return lines + [""]
 
@@ -908,28 +909,36 @@ def _pair_section(heading: str, text: list[str], jobs: dict[str, Job], compared:
     return [f"### {heading}", "", *text, "", *_compared(jobs, rows, *compared), *_pending(running)]
 
 
-CPU_OBSNORM = "cpu-obsnorm-c6"  # results/CPU_OBSNORM/JOB: the MLP at 512 steps per update, statistics per node type
+# results/CPU_OBSNORM/JOB: cpu-batch-c6 jobs at 512 steps per update with the statistics per node type
+CPU_OBSNORM = "cpu-obsnorm-c6"
 CPU_OBSNORM_JOBS = tuple(job.name for job in CPU_EXPERIMENTS[CPU_OBSNORM])
 
 
 def cpu_obsnorm(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[str]:
-    """The observation normaliser's grouping on centipede_6: cpu-batch-c6's MLP at 512 steps per
-    update (statistics pooled over every node, with its later seeds) beside `run.py cpu-obsnorm-c6`
-    (the same job, statistics per node type), at the env steps both have reached."""
-    per_type = cpu_jobs(results, CPU_OBSNORM, CPU_OBSNORM_JOBS)
-    pooled, running = seeded_cpu_jobs(results, CPU_BATCH, ("mlp-c6-b512",), CPU_BATCH_SEEDS)
-    if not (per_type and pooled):
-        return []
-    jobs = {"pooled over all nodes": pooled["mlp-c6-b512"], "per node type": per_type[0]}
-    text = [
-        "PPO's running normaliser scales each node feature by a mean and variance. Pooled over every node (what",
-        "every chapter 5 job above ran with), a feature index that holds the root's height, orientation or",
-        "velocity on the root node and a joint angle or contact force on the joints is scaled by the joints'",
-        "spread; per node type (`--ppo.obs_norm node_type`, now the default) each type has its own. The MLP at",
-        "512 steps per update with each (`experiments/run.py cpu-obsnorm-c6` for the second).",
-    ]
-    heading = "The observation statistics, pooled or per node type (MLP on centipede_6, 2-core CPU)"
-    return _pair_section(heading, text, jobs, (16, "cpu_obsnorm", "centipede_6", figures, rel), running)
+    """The observation normaliser's grouping on centipede_6, per policy: cpu-batch-c6's job at 512
+    steps per update (statistics pooled over every node, with its later seeds) beside
+    `run.py cpu-obsnorm-c6`'s (the same job, statistics per node type), at the env steps both have
+    reached."""
+    per_type = {j.folder.name.removesuffix("-node-type"): j for j in cpu_jobs(results, CPU_OBSNORM, CPU_OBSNORM_JOBS)}
+    pooled, running = seeded_cpu_jobs(results, CPU_BATCH, tuple(per_type), CPU_BATCH_SEEDS)
+    lines = []
+    for name, job in per_type.items():
+        if name not in pooled:
+            continue
+        kind = KINDS[name.split("-")[0]]
+        jobs = {"pooled over all nodes": pooled[name], "per node type": job}
+        text = [
+            "PPO's running normaliser scales each node feature by a mean and variance. Pooled over every node (what",
+            "every chapter 5 job above ran with), a feature index that holds the root's height, orientation or",
+            "velocity on the root node and a joint angle or contact force on the joints is scaled by the joints'",
+            "spread; per node type (`--ppo.obs_norm node_type`, now the default) each type has its own. The",
+            f"{kind} at 512 steps per update with each (`experiments/run.py cpu-obsnorm-c6` for the second).",
+        ]
+        heading = f"The observation statistics, pooled or per node type ({kind} on centipede_6, 2-core CPU)"
+        figure = "cpu_obsnorm" if kind == "MLP" else f"cpu_obsnorm_{name.split('-')[0]}"
+        compared = (16, figure, "centipede_6", figures, rel)
+        lines += _pair_section(heading, text, jobs, compared, {k: v for k, v in running.items() if k == name})
+    return lines
 
 
 # The orderings issue 6 asks about: (claim, left job, metric, relation, right job), each job as

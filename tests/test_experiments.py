@@ -262,8 +262,11 @@ def test_report_adds_the_later_seeds_of_the_cpu_batch_runs(tmp_path):
 
 def test_report_sets_the_per_type_normaliser_beside_the_pooled_mlp_at_their_common_steps(tmp_path):
     results = tmp_path / "results"
-    ((name, command),) = _listed(report.CPU_OBSNORM).items()
+    listed = _listed(report.CPU_OBSNORM)
+    assert list(listed) == ["mlp-c6-b512-node-type", "snowflake-c6-b512-node-type"]
+    name, command = "mlp-c6-b512-node-type", listed["mlp-c6-b512-node-type"]
     assert "--ppo.obs_norm node_type --seeds 3" in command  # the pooled job's settings otherwise
+    assert "--ppo.obs_norm node_type --seeds 1" in listed["snowflake-c6-b512-node-type"]  # seed 0 alone
     pooled = _listed(report.CPU_BATCH_SEEDS)["mlp-c6-b512"]
     assert "--ppo.obs_norm feature" in pooled
     rows = [[(s, 1.0, 0.01) for s in range(512, 5120, 512)]]
@@ -276,6 +279,17 @@ def test_report_sets_the_per_type_normaliser_beside_the_pooled_mlp_at_their_comm
     # at the shorter run's 2,560 steps: 1.0 against the mean of 2, 4, 6
     assert "All at 2,560 env steps per seed" in section and "| episode return | 1.0 | 4.0 |" in section
     assert f"- `{command}` (test, 1 s)" in text
+    assert "(Snowflake on centipede_6" not in text  # no Snowflake pair until both sides have run
+    # Snowflake: seed 0 pooled (cpu-batch-c6) against seed 0 per type, a section and figure of its own
+    pooled_rows, typed_rows = ([[(s, r, 0.01) for s in range(512, end, 512)]] for r, end in ((3.0, 2048), (5.0, 4096)))
+    typed = listed["snowflake-c6-b512-node-type"]
+    pooled = typed.replace("node_type", "feature")
+    _job(results / report.CPU_BATCH / "snowflake-c6-b512", "partial", pooled_rows, command=pooled)
+    _job(results / report.CPU_OBSNORM / "snowflake-c6-b512-node-type", "partial", typed_rows, command=typed)
+    text = report.report(results, tmp_path / "docs" / "results.md")
+    section = text.split("pooled or per node type (Snowflake on centipede_6, 2-core CPU)")[1].split("## Commands")[0]
+    assert "All at 1,536 env steps per seed" in section and "| episode return | 3.0 | 5.0 |" in section
+    assert (tmp_path / "docs" / "media" / "results" / "cpu_obsnorm_snowflake_return.png").stat().st_size > 0
 
 
 def test_report_sets_the_per_type_chapter_5_jobs_beside_the_pooled_ones_at_their_common_steps(tmp_path):
