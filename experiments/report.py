@@ -432,6 +432,9 @@ def chapter5(jobs: dict[str, Job], figures: pathlib.Path, rel: str) -> list[str]
     return lines + [""]
 
 
+PER_TYPE = "ch5-node-type"  # ch5-scaling's jobs with the observation statistics per node type
+
+
 def node_type(pooled: dict[str, Job], typed: dict[str, Job], figures: pathlib.Path, rel: str) -> list[str]:
     """Figure 5.7's jobs again with the observation statistics per node type (ch5-node-type) beside
     the pooled ones (ch5-scaling), each pair at the env steps both have reached."""
@@ -1073,7 +1076,13 @@ def claims(jobs: dict[str, dict[str, Job]], cpu: dict[str, dict[str, Job]]) -> l
         "|---|---|---|---|",
     ]
     rows, cpu_steps = [], []  # the CPU table's, of the claims whose CPU runs have both run
-    for claim, left, metric, relation, right in CLAIMS:
+    # chapter 5's claims again on ch5-node-type's jobs (per-type statistics), once any has run
+    typed = [
+        (f"{claim}, per-type statistics", (PER_TYPE, left[1]), metric, relation, (PER_TYPE, right[1]))
+        for claim, left, metric, relation, right in CLAIMS
+        if left[0] == "ch5-scaling" and jobs.get(PER_TYPE)
+    ]
+    for claim, left, metric, relation, right in (*CLAIMS, *typed):
         here, steps, verdict = _ordering(runs, left, metric, relation, right)
         lines.append(f"| {claim} | {here} | {'—' if steps is None else f'{steps:,}'} | {verdict} |")
         if claim in CPU_CLAIMS:
@@ -1115,7 +1124,7 @@ def report(results: pathlib.Path, out: pathlib.Path) -> str:
         "",
         *claims(jobs, cpu_runs(results)),
         *chapter5(jobs["ch5-scaling"], figures, rel),
-        *node_type(jobs["ch5-scaling"], jobs["ch5-node-type"], figures, rel),
+        *node_type(jobs["ch5-scaling"], jobs[PER_TYPE], figures, rel),
         *minibatch(jobs, figures, rel),
         *cpu_batch(results, figures, rel),
         *frozen(jobs["ch5-frozen"], figures, rel),

@@ -207,6 +207,7 @@ def test_report_final_returns_by_hand(tmp_path):
     assert "| updates in 1e7 env steps | 305 | 4,882 |" in text
     assert "| Adam steps in 1e7 env steps | 48,800 | 390,560 |" in text
     assert "### Steps per update and policies on centipede_6" not in text  # no CPU run in these results
+    assert ", per-type statistics |" not in text  # no ch5-node-type job: its orderings are not listed
     # no chapter 6 job has run: Table 6.1's rows stand with our cells empty and the thesis's beside them
     assert "| walker_3_main | — | — | 666 (134) | 176 (157) |" in text
 
@@ -311,6 +312,10 @@ def test_report_sets_the_per_type_chapter_5_jobs_beside_the_pooled_ones_at_their
     assert "![centipede_20, per type](media/results/fig5_7_node_type_c20.png)" in section
     assert (tmp_path / "docs" / "media" / "results" / "fig5_7_node_type_c20.png").stat().st_size > 0
     assert "| ch5-node-type/mlp-c20 | partial |" in text and "| ch5-node-type/mlp-c6 | not run yet |" in text
+    # the orderings table repeats chapter 5's claims on these jobs once one has run
+    claim = "| MLP > NerveNet on centipede_20, per-type statistics | — | — | not tested yet: ch5-node-type/nervenet-c20"
+    assert claim in text
+    assert "| Snowflake ≈ MLP on centipede_20 | — | — | not tested yet: ch5-scaling/snowflake-c20" in text
 
 
 def test_report_reads_figure_5_6_from_the_sweep_jobs_lanes(tmp_path):
