@@ -3,6 +3,7 @@
     python experiments/run.py --list                          # every experiment, job and command
     python experiments/run.py ch5-scaling --budget-s 540      # run what is not finished yet
     python experiments/run.py ch5-scaling --only snowflake-c20 --total-steps 2000000
+    python experiments/run.py ch5-scaling ch5-node-type --only ch5-scaling/nervenet-c20 ch5-node-type/snowflake-c20
     python experiments/run.py ch6-walker --parallel 2            # two jobs at once on one GPU
     python experiments/run.py ch6-walker --eval               # eval.py tables of the policies as they are
     python experiments/run.py ch5-scaling --only snowflake-c20 --eval --eval-episodes 5   # a quick one
@@ -677,6 +678,12 @@ LEFT_BEHIND = {"checkpoints", "tensorboard", "learning_curve.png"}
 LEAN_ABOVE = 2_000_000
 
 
+def picked(experiment: str, job: str, only) -> bool:
+    """Whether --only's names (None: every job) pick `job` of `experiment`: by its name, which may
+    stand in several experiments (snowflake-c20 in ch5-scaling and ch5-node-type), or as EXP/JOB."""
+    return only is None or job in only or f"{experiment}/{job}" in only
+
+
 def pack(out: pathlib.Path, scale: str, runs: pathlib.Path = ROOT / "experiments/runs", only=None) -> None:
     """experiments/runs/SCALE (the jobs named in `only`, or all) as a .tgz without LEFT_BEHIND and
     with the newest portable export of each seed only, TD3's made lean where it takes more than
@@ -689,7 +696,7 @@ def pack(out: pathlib.Path, scale: str, runs: pathlib.Path = ROOT / "experiments
     with tarfile.open(out, "w:gz") as tar:
         for path in sorted(p for p in (runs / scale).rglob("*") if p.is_file()):
             rel = path.relative_to(runs)  # SCALE/EXP/JOB/...
-            if LEFT_BEHIND & set(rel.parts) or (only is not None and rel.parts[2] not in only):
+            if LEFT_BEHIND & set(rel.parts) or not picked(rel.parts[1], rel.parts[2], only):
                 continue
             if path.parent.name != "portable":
                 tar.add(path, arcname=str(rel))
@@ -873,6 +880,18 @@ def _packs(args) -> None:
             print(f"{RESUME}: {folder} {'parked' if args.park else 'back'}", flush=True)
 
 
+def _chosen(p: argparse.ArgumentParser, experiments: list[str], only) -> list[str]:
+    """The experiments named (all of EXPERIMENTS where none are), after checking that they and
+    --only's jobs exist."""
+    if unknown := [e for e in experiments if e not in ALL_EXPERIMENTS]:
+        p.error(f"unknown experiment(s) {', '.join(unknown)}; known: {', '.join(ALL_EXPERIMENTS)}")
+    chosen = experiments or list(EXPERIMENTS)
+    names = {n for e in chosen for j in ALL_EXPERIMENTS[e] for n in (j.name, f"{e}/{j.name}")}
+    if unknown := [n for n in only or () if n not in names]:
+        p.error(f"--only: no job {', '.join(unknown)} in {', '.join(chosen)}")
+    return chosen
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument(
@@ -881,7 +900,9 @@ def main(argv=None) -> int:
         help=f"any of {', '.join(EXPERIMENTS)} (default: all of these), or of {', '.join(CPU_EXPERIMENTS)} (CPU-sized)",
     )
     p.add_argument("--list", action="store_true", help="print every job's train.py command and exit")
-    p.add_argument("--only", nargs="*", default=None, help="job names to run or pack (default: all)")
+    p.add_argument(
+        "--only", nargs="*", default=None, help="jobs to run or pack, by name or as EXPERIMENT/JOB (default: all)"
+    )
     p.add_argument("--budget-s", type=float, default=540.0, help="wall-clock budget of this invocation")
     p.add_argument("--total-steps", type=int, default=None, help="override the jobs' 1e7 steps (marked partial)")
     p.add_argument(
@@ -930,13 +951,10 @@ def main(argv=None) -> int:
     if args.pack or args.carry_pack or args.park or args.unpark:
         _packs(args)
         return 0
-    unknown = [e for e in args.experiments if e not in ALL_EXPERIMENTS]
-    if unknown:
-        p.error(f"unknown experiment(s) {', '.join(unknown)}; known: {', '.join(ALL_EXPERIMENTS)}")
-    chosen = args.experiments or list(EXPERIMENTS)
+    chosen = _chosen(p, args.experiments, args.only)
     if args.list:
         for exp in chosen:
-            for job in ALL_EXPERIMENTS[exp]:
+            for job in (j for j in ALL_EXPERIMENTS[exp] if picked(exp, j.name, args.only)):
                 run_dir = pathlib.Path("experiments/runs/full") / exp / job.name
                 print(f"{exp}/{job.name}: {shown(command(job, run_dir, job.total_steps, 'full'))}")
         return 0
@@ -945,7 +963,7 @@ def main(argv=None) -> int:
     args.deadline = time.time() + args.budget_s
     os.environ.setdefault("PYTHONUNBUFFERED", "1")
     if args.eval:
-        chosen_jobs = [(e, j) for e in chosen for j in ALL_EXPERIMENTS[e] if args.only is None or j.name in args.only]
+        chosen_jobs = [(e, j) for e in chosen for j in ALL_EXPERIMENTS[e] if picked(e, j.name, args.only)]
         done = [m for e, j in chosen_jobs if (m := evaluate_now(e, j, args)) is not None]
         print(f"{len(done)} job(s) evaluated", flush=True)
         return 0
@@ -953,7 +971,7 @@ def main(argv=None) -> int:
         (exp, job)
         for exp in chosen
         for job in ALL_EXPERIMENTS[exp]
-        if (args.only is None or job.name in args.only) and (args.rerun or not _finished(exp, job.name, args.scale))
+        if picked(exp, job.name, args.only) and (args.rerun or not _finished(exp, job.name, args.scale))
     ]
 
     stranded = {(e, j.name): why for e, j in todo if not args.rerun and (why := _stranded(e, j, args.scale))}

@@ -132,6 +132,25 @@ def test_chapter5_jobs_take_the_thesis_batch_of_each_policy_and_size(capsys):
     ]
 
 
+def test_only_picks_a_job_by_name_or_as_experiment_and_job(capsys):
+    """snowflake-c20 stands in ch5-scaling and in ch5-node-type: its bare name picks both, EXP/JOB one."""
+
+    def listed(*argv):
+        assert run.main(["ch5-scaling", "ch5-node-type", "--list", *argv]) == 0
+        return [line.split(":")[0] for line in capsys.readouterr().out.splitlines()]
+
+    assert listed("--only", "snowflake-c20") == ["ch5-scaling/snowflake-c20", "ch5-node-type/snowflake-c20"]
+    assert listed("--only", "ch5-node-type/snowflake-c20", "ch5-scaling/nervenet-c20") == [
+        "ch5-scaling/nervenet-c20",
+        "ch5-node-type/snowflake-c20",
+    ]
+    with pytest.raises(SystemExit):
+        run.main(["ch5-scaling", "--only", "ch5-node-type/snowflake-c20", "snowflake-c21"])
+    assert "--only: no job ch5-node-type/snowflake-c20, snowflake-c21 in ch5-scaling" in capsys.readouterr().err
+    assert run.picked("ch5-node-type", "mlp-c6", None)
+    assert not run.picked("ch5-scaling", "mlp-c6", ["ch5-node-type/mlp-c6"])
+
+
 def test_unknown_experiment_is_named(capsys):
     with pytest.raises(SystemExit):
         run.main(["ch9-nothing"])
