@@ -293,7 +293,8 @@ CPU_EXPERIMENTS["cpu-batch-c6-seeds"] = tuple(
     for kind in ("mlp", "snowflake", "nervenet")
 )
 # cpu-batch-c6-seeds's MLP job (seeds 0-2 as there) with the observation statistics per node type,
-# and cpu-batch-c6's Snowflake job (seed 0, whose frozen encoder takes the scaled features as they come)
+# and cpu-batch-c6's Snowflake (whose frozen encoder takes the scaled features as they come) and
+# NerveNet jobs (seed 0 of each)
 CPU_EXPERIMENTS["cpu-obsnorm-c6"] = tuple(
     dataclasses.replace(
         _centipede(kind, 6, envs=64, suffix="-b512-node-type", obs_norm="node_type"),
@@ -301,7 +302,7 @@ CPU_EXPERIMENTS["cpu-obsnorm-c6"] = tuple(
         checkpoint_every=200,
         seeds=seeds,
     )
-    for kind, seeds in (("mlp", SEEDS), ("snowflake", 1))
+    for kind, seeds in (("mlp", SEEDS), ("snowflake", 1), ("nervenet", 1))
 )
 ALL_EXPERIMENTS = {**EXPERIMENTS, **CPU_EXPERIMENTS}
 

@@ -283,10 +283,11 @@ def test_report_adds_the_later_seeds_of_the_cpu_batch_runs(tmp_path):
 def test_report_sets_the_per_type_normaliser_beside_the_pooled_mlp_at_their_common_steps(tmp_path):
     results = tmp_path / "results"
     listed = _listed(report.CPU_OBSNORM)
-    assert list(listed) == ["mlp-c6-b512-node-type", "snowflake-c6-b512-node-type"]
+    assert list(listed) == ["mlp-c6-b512-node-type", "snowflake-c6-b512-node-type", "nervenet-c6-b512-node-type"]
     name, command = "mlp-c6-b512-node-type", listed["mlp-c6-b512-node-type"]
     assert "--ppo.obs_norm node_type --seeds 3" in command  # the pooled job's settings otherwise
-    assert "--ppo.obs_norm node_type --seeds 1" in listed["snowflake-c6-b512-node-type"]  # seed 0 alone
+    for kind in ("snowflake", "nervenet"):  # seed 0 alone
+        assert "--ppo.obs_norm node_type --seeds 1" in listed[f"{kind}-c6-b512-node-type"]
     pooled = _listed(report.CPU_BATCH_SEEDS)["mlp-c6-b512"]
     assert "--ppo.obs_norm feature" in pooled
     rows = [[(s, 1.0, 0.01) for s in range(512, 5120, 512)]]
