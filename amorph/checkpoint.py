@@ -119,11 +119,10 @@ def restore(mngr: ocp.CheckpointManager, like):
 
 def _leaf_names(tree) -> dict[str, tuple]:
     """{'a.b.0': shape} of a tree's leaves, whether its nodes are dicts, dataclasses or sequences."""
-    out = {}
-    for path, leaf in jax.tree_util.tree_leaves_with_path(tree):
-        name = ".".join(str(getattr(k, "key", getattr(k, "name", getattr(k, "idx", k)))) for k in path)
-        out[name] = tuple(getattr(leaf, "shape", ()) or ())
-    return out
+    return {
+        jax.tree_util.keystr(path, simple=True, separator="."): tuple(getattr(leaf, "shape", ()) or ())
+        for path, leaf in jax.tree_util.tree_leaves_with_path(tree)
+    }
 
 
 def _shape_mismatch(mngr: ocp.CheckpointManager, step: int, abstract) -> str | None:
