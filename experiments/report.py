@@ -789,7 +789,8 @@ def with_later_seeds(jobs: dict[str, Job], results: pathlib.Path, experiment: st
             jobs[name] = jobs[name].with_seeds_of(more)
         else:
             seeds = " and ".join(seed_number(c) for c in more.csvs)
-            running[name] = f"seeds {seeds} of {name} at {more.meta['env_steps']:,} of {more.meta['planned_steps']:,}"
+            label = "seeds" if len(more.csvs) > 1 else "seed"
+            running[name] = f"{label} {seeds} of {name} at {more.meta['env_steps']:,} of {more.meta['planned_steps']:,}"
     return running
 
 
@@ -915,27 +916,32 @@ def _pair_section(heading: str, text: list[str], jobs: dict[str, Job], compared:
 # results/CPU_OBSNORM/JOB: cpu-batch-c6 jobs at 512 steps per update with the statistics per node type
 CPU_OBSNORM = "cpu-obsnorm-c6"
 CPU_OBSNORM_JOBS = tuple(job.name for job in CPU_EXPERIMENTS[CPU_OBSNORM])
+CPU_OBSNORM_SEEDS = "cpu-obsnorm-c6-seeds"  # run.py's later seeds of its one-seed jobs, shown with them
+LATER_SEEDED = {job.name for job in CPU_EXPERIMENTS[CPU_OBSNORM_SEEDS]}
 
 
 def cpu_obsnorm(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[str]:
     """The observation normaliser's grouping on centipede_6, per policy: cpu-batch-c6's job at 512
     steps per update (statistics pooled over every node, with its later seeds) beside
-    `run.py cpu-obsnorm-c6`'s (the same job, statistics per node type), at the env steps both have
-    reached."""
-    per_type = {j.folder.name.removesuffix("-node-type"): j for j in cpu_jobs(results, CPU_OBSNORM, CPU_OBSNORM_JOBS)}
+    `run.py cpu-obsnorm-c6`'s (the same job, statistics per node type, with the later seeds of
+    cpu-obsnorm-c6-seeds), at the env steps both have reached."""
+    typed, running_typed = seeded_cpu_jobs(results, CPU_OBSNORM, CPU_OBSNORM_JOBS, CPU_OBSNORM_SEEDS)
+    per_type = {name.removesuffix("-node-type"): job for name, job in typed.items()}
     pooled, running = seeded_cpu_jobs(results, CPU_BATCH, tuple(per_type), CPU_BATCH_SEEDS)
+    running |= {name.removesuffix("-node-type"): f"per type: {text}" for name, text in running_typed.items()}
     lines = []
     for name, job in per_type.items():
         if name not in pooled:
             continue
         kind = KINDS[name.split("-")[0]]
         jobs = {"pooled over all nodes": pooled[name], "per node type": job}
+        later = f", its seed 1 from `{CPU_OBSNORM_SEEDS}`" if f"{name}-node-type" in LATER_SEEDED else ""
         text = [
             "PPO's running normaliser scales each node feature by a mean and variance. Pooled over every node (what",
             "every chapter 5 job above ran with), a feature index that holds the root's height, orientation or",
             "velocity on the root node and a joint angle or contact force on the joints is scaled by the joints'",
             "spread; per node type (`--ppo.obs_norm node_type`, now the default) each type has its own. The",
-            f"{kind} at 512 steps per update with each (`experiments/run.py cpu-obsnorm-c6` for the second).",
+            f"{kind} at 512 steps per update with each (`experiments/run.py cpu-obsnorm-c6` for the second{later}).",
         ]
         heading = f"The observation statistics, pooled or per node type ({kind} on centipede_6, 2-core CPU)"
         figure = "cpu_obsnorm" if kind == "MLP" else f"cpu_obsnorm_{name.split('-')[0]}"

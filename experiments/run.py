@@ -304,6 +304,11 @@ CPU_EXPERIMENTS["cpu-obsnorm-c6"] = tuple(
     )
     for kind, seeds in (("mlp", SEEDS), ("snowflake", 1), ("nervenet", 1))
 )
+# seed 1 of cpu-obsnorm-c6's Snowflake and NerveNet jobs, beside seed 0 in the report (one seed a
+# run: two vmapped take about three times as long as one on the 2-core CPU, cpu-batch-c6-seeds)
+CPU_EXPERIMENTS["cpu-obsnorm-c6-seeds"] = tuple(
+    dataclasses.replace(job, first_seed=1) for job in CPU_EXPERIMENTS["cpu-obsnorm-c6"] if job.seeds == 1
+)
 ALL_EXPERIMENTS = {**EXPERIMENTS, **CPU_EXPERIMENTS}
 
 

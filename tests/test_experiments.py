@@ -311,6 +311,25 @@ def test_report_sets_the_per_type_normaliser_beside_the_pooled_mlp_at_their_comm
     section = text.split("pooled or per node type (Snowflake on centipede_6, 2-core CPU)")[1].split("## Commands")[0]
     assert "All at 1,536 env steps per seed" in section and "| episode return | 3.0 | 5.0 |" in section
     assert (tmp_path / "docs" / "media" / "results" / "cpu_obsnorm_snowflake_return.png").stat().st_size > 0
+    # seed 1 per type (cpu-obsnorm-c6-seeds, seed 0's command from seed 1): listed under the table
+    # while it is short of seed 0's steps, in it once it has reached them
+    later = _listed(report.CPU_OBSNORM_SEEDS)
+    assert set(later) == {"snowflake-c6-b512-node-type", "nervenet-c6-b512-node-type"}
+    seeded = typed.replace("--total_steps 1001472", "--total_steps 1001472 --seed 1")
+    seeded = seeded.replace(report.CPU_OBSNORM + "/", report.CPU_OBSNORM_SEEDS + "/")
+    assert later["snowflake-c6-b512-node-type"] == seeded
+    seed_1 = results / report.CPU_OBSNORM_SEEDS / "snowflake-c6-b512-node-type"
+    _job(seed_1, "partial", [[(512, 7.0, 0.01)]], first_seed=1, command=later["snowflake-c6-b512-node-type"])
+    text = report.report(results, tmp_path / "docs" / "results.md")
+    section = text.split("pooled or per node type (Snowflake on centipede_6, 2-core CPU)")[1].split("## Commands")[0]
+    assert "| seeds | 1 | 1 |" in section and "| episode return | 3.0 | 5.0 |" in section
+    assert "not yet in the table: per type: seed 1 of snowflake-c6-b512-node-type at 512 of" in section
+    shutil.rmtree(seed_1)
+    _job(seed_1, "partial", [[(s, 7.0, 0.01) for s in range(512, 4096, 512)]], first_seed=1)
+    text = report.report(results, tmp_path / "docs" / "results.md")
+    section = text.split("pooled or per node type (Snowflake on centipede_6, 2-core CPU)")[1].split("## Commands")[0]
+    # seeds 5 and 7 per type at 1,536 steps: 6.0
+    assert "| seeds | 1 | 2 |" in section and "| episode return | 3.0 | 6.0 |" in section
 
 
 def test_report_sets_the_per_type_chapter_5_jobs_beside_the_pooled_ones_at_their_common_steps(tmp_path):
