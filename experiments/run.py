@@ -600,7 +600,9 @@ def _evaluate(job: Job, seeds: list[pathlib.Path], results: pathlib.Path, args) 
         t0 = time.time()
         left = max(1.0, args.deadline - t0)
         try:
-            proc = subprocess.run(ecmd, check=False, cwd=ROOT, capture_output=True, text=True, timeout=left)
+            # its share of the GPU's memory, as the jobs still training beside it have theirs
+            env = job_environment(args.parallel)
+            proc = subprocess.run(ecmd, check=False, cwd=ROOT, capture_output=True, text=True, timeout=left, env=env)
             erc = proc.returncode
             # a failed table leaves the eval.json of an earlier one, and the log that goes with it
             log = out / ("eval.log" if erc == 0 else "eval-failed.log")

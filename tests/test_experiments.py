@@ -1089,6 +1089,13 @@ def test_eval_of_a_partial_job_is_kept_and_marked_with_its_steps(tmp_path, monke
     assert meta["evals"]["zero-shot"]["episodes"] == 5
     with pytest.raises(SystemExit):
         run.main([exp, "--eval", "--eval-episodes", "0"])
+    # beside other jobs on the GPU (--parallel), eval.py preallocates its share of the memory as they do
+    monkeypatch.delenv("XLA_PYTHON_CLIENT_MEM_FRACTION", raising=False)
+    envs_seen = []
+    monkeypatch.setattr(run.subprocess, "run", lambda cmd, **k: envs_seen.append(k["env"]) or fake_eval(cmd, **k))
+    assert run.main([exp, "--only", job.name, "--eval", "--parallel", "3"]) == 0
+    assert [e.get("XLA_PYTHON_CLIENT_MEM_FRACTION") for e in envs_seen] == ["0.300", "0.300"]
+    monkeypatch.setattr(run.subprocess, "run", fake_eval)
 
     # the report: marked partial, with the steps the policies had
     meta.update(command="python train.py ...", device="card", date="2026-12-17", train_wall_s=1.0, env_steps=200)
