@@ -305,7 +305,8 @@ CPU_EXPERIMENTS["cpu-obsnorm-c6"] = tuple(
     for kind, seeds in (("mlp", SEEDS), ("snowflake", 1), ("nervenet", 1))
 )
 # seed 1 of cpu-obsnorm-c6's Snowflake and NerveNet jobs, beside seed 0 in the report (one seed a
-# run: two vmapped take about three times as long as one on the 2-core CPU, cpu-batch-c6-seeds)
+# run: two vmapped took about twice one seed's time on the 2-core CPU, cpu-batch-c6-seeds, so a
+# run of one fits a session and loses nothing)
 CPU_EXPERIMENTS["cpu-obsnorm-c6-seeds"] = tuple(
     dataclasses.replace(job, first_seed=1) for job in CPU_EXPERIMENTS["cpu-obsnorm-c6"] if job.seeds == 1
 )
@@ -543,7 +544,7 @@ def run_job(exp: str, job: Job, args) -> dict | None:
         "status": _status(rc, done, end),
         "evals": _earlier_evals(results, before) if resumed else {},  # `--eval`s of the policies so far
     }
-    if meta["status"] == "finished":
+    if meta["status"] == "finished" and not args.no_eval:
         meta["evals"] = _merge_evals(meta["evals"], _evaluate(job, seeds, results, args))
     record.write_text(json.dumps(meta, indent=2) + "\n")
     results.mkdir(parents=True, exist_ok=True)
@@ -928,6 +929,11 @@ def main(argv=None) -> int:
         help="instead of training, run the jobs' eval.py tables on their run folders as they stand (partial too)",
     )
     p.add_argument(
+        "--no-eval",
+        action="store_true",
+        help="train only: a job that finishes leaves its eval.py tables to a later --eval (on a CPU, sparing the GPU)",
+    )
+    p.add_argument(
         "--eval-episodes",
         type=int,
         default=100,
@@ -954,6 +960,8 @@ def main(argv=None) -> int:
     args = p.parse_args(argv)
     if args.parallel < 1:
         p.error(f"--parallel must be >= 1, got {args.parallel}")
+    if args.eval and args.no_eval:
+        p.error("--eval and --no-eval: choose one")
     if args.eval_episodes < 1:
         p.error(f"--eval-episodes must be >= 1, got {args.eval_episodes}")
     if args.pack or args.carry_pack or args.park or args.unpark:

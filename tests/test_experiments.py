@@ -38,14 +38,14 @@ def test_every_job_is_a_valid_config(exp, tmp_path):
             assert config.algo == job.algo and config.seeds == job.seeds and config.seed == job.first_seed
             assert config.physics == "fast"
     # the thesis's 3 seeds per job; on the CPU, all at once or seed 0 alone first, and a later job
-    # adds the others
+    # adds the others (or the next one: a run of one seed fits a session)
     for job in run.ALL_EXPERIMENTS[exp]:
         if exp not in run.CPU_EXPERIMENTS:
             assert (job.first_seed, job.seeds) == (0, run.SEEDS)
         elif job.first_seed == 0:
             assert job.seeds in (1, run.SEEDS)
         else:
-            assert job.first_seed + job.seeds == run.SEEDS
+            assert job.first_seed + job.seeds <= run.SEEDS
 
 
 @pytest.mark.parametrize("exp", list(run.ALL_EXPERIMENTS))
@@ -862,7 +862,12 @@ def test_config_parsers_built_in_threads_at_once():
 def _run_args(total_steps: int | None, stop_at_steps: int | None = None) -> argparse.Namespace:
     """What run.main passes run_job: a full-scale call, one job at a time, a call's budget."""
     return argparse.Namespace(
-        scale="full", total_steps=total_steps, deadline=time.time() + 540, parallel=1, stop_at_steps=stop_at_steps
+        scale="full",
+        total_steps=total_steps,
+        deadline=time.time() + 540,
+        parallel=1,
+        stop_at_steps=stop_at_steps,
+        no_eval=False,
     )
 
 
@@ -1028,6 +1033,12 @@ def test_a_job_stopped_after_its_last_update_goes_straight_to_its_tables(tmp_pat
     log = run.results_dir(exp, job, "full") / "train.log.gz"
     assert len(tables) == 1 and gzip.decompress(log.read_bytes()) == b"update 2\n"
     assert json.loads((run.results_dir(exp, job, "full") / "meta.json").read_text()) == meta
+    # --no-eval: finished all the same, its tables left to a later --eval
+    (run_dir / run.JOB_RECORD).write_text(json.dumps(record))
+    meta = run.run_job(exp, job, argparse.Namespace(**{**vars(_run_args(1100)), "no_eval": True}))
+    assert meta["status"] == "finished" and meta["evals"] == {} and len(tables) == 1
+    with pytest.raises(SystemExit):
+        run.main([exp, "--eval", "--no-eval"])
 
     (run_dir / run.JOB_RECORD).write_text(json.dumps(record))
     started = []
