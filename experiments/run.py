@@ -7,6 +7,7 @@
     python experiments/run.py ch6-walker --parallel 2            # two jobs at once on one GPU
     python experiments/run.py ch6-walker --eval               # eval.py tables of the policies as they are
     python experiments/run.py ch5-scaling --only snowflake-c20 --eval --eval-episodes 5   # a quick one
+    python experiments/run.py ch5-scaling --no-eval --budget-s 540   # train only; --eval later, on a CPU
     python experiments/run.py cpu-frozen-c6-seeds --stop-at-steps 307200   # stop short, stay partial
     python experiments/run.py --park ch5-frozen/centipede_6-frozen-sets   # not carried for now
     python experiments/report.py                              # docs/results.md from the results
