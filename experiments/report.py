@@ -433,6 +433,7 @@ def chapter5(jobs: dict[str, Job], figures: pathlib.Path, rel: str) -> list[str]
 
 
 PER_TYPE = "ch5-node-type"  # ch5-scaling's jobs with the observation statistics per node type
+PER_TYPE_CLAIM = ", per-type statistics"  # a chapter 5 claim's name, judged on those jobs
 
 
 def node_type(pooled: dict[str, Job], typed: dict[str, Job], figures: pathlib.Path, rel: str) -> list[str]:
@@ -1029,6 +1030,12 @@ CPU_CLAIMS = {
     ),
     "Amorpheus > SMP on walker++": ("walker_7_main", (CPU_WALKER, "amorpheus"), (CPU_TOPOLOGY, "smp-morphology")),
 }
+# chapter 5's again with the statistics per node type (cpu-obsnorm-c6's jobs, their later seeds with them)
+CPU_CLAIMS |= {
+    f"{claim}{PER_TYPE_CLAIM}": (setting, (CPU_OBSNORM, f"{left}-node-type"), (CPU_OBSNORM, f"{right}-node-type"))
+    for claim, (setting, (experiment, left), (_, right)) in list(CPU_CLAIMS.items())
+    if experiment == CPU_BATCH
+}
 
 
 def cpu_runs(results: pathlib.Path) -> dict[str, dict[str, Job]]:
@@ -1038,6 +1045,7 @@ def cpu_runs(results: pathlib.Path) -> dict[str, dict[str, Job]]:
         CPU_BATCH: seeded_cpu_jobs(results, CPU_BATCH, CPU_BATCH_JOBS, CPU_BATCH_SEEDS)[0],
         CPU_TOPOLOGY: seeded_cpu_jobs(results, CPU_TOPOLOGY, CPU_TOPOLOGY_JOBS, CPU_TOPOLOGY_SEEDS)[0],
         CPU_WALKER: seeded_cpu_jobs(results, CPU_WALKER, CPU_WALKER_JOBS)[0],
+        CPU_OBSNORM: seeded_cpu_jobs(results, CPU_OBSNORM, CPU_OBSNORM_JOBS, CPU_OBSNORM_SEEDS)[0],
     }
 
 
@@ -1082,15 +1090,17 @@ def claims(jobs: dict[str, dict[str, Job]], cpu: dict[str, dict[str, Job]]) -> l
         "|---|---|---|---|",
     ]
     rows, cpu_steps = [], []  # the CPU table's, of the claims whose CPU runs have both run
-    # chapter 5's claims again on ch5-node-type's jobs (per-type statistics), once any has run
+    # chapter 5's claims again on ch5-node-type's jobs (per-type statistics): in the GPU table once
+    # any has run, in the CPU one as their CPU runs have
     typed = [
-        (f"{claim}, per-type statistics", (PER_TYPE, left[1]), metric, relation, (PER_TYPE, right[1]))
+        (f"{claim}{PER_TYPE_CLAIM}", (PER_TYPE, left[1]), metric, relation, (PER_TYPE, right[1]))
         for claim, left, metric, relation, right in CLAIMS
-        if left[0] == "ch5-scaling" and jobs.get(PER_TYPE)
+        if left[0] == "ch5-scaling"
     ]
     for claim, left, metric, relation, right in (*CLAIMS, *typed):
-        here, steps, verdict = _ordering(runs, left, metric, relation, right)
-        lines.append(f"| {claim} | {here} | {'—' if steps is None else f'{steps:,}'} | {verdict} |")
+        if jobs.get(PER_TYPE) or not claim.endswith(PER_TYPE_CLAIM):
+            here, steps, verdict = _ordering(runs, left, metric, relation, right)
+            lines.append(f"| {claim} | {here} | {'—' if steps is None else f'{steps:,}'} | {verdict} |")
         if claim in CPU_CLAIMS:
             setting, cpu_left, cpu_right = CPU_CLAIMS[claim]
             here, steps, verdict = _ordering(cpu, cpu_left, metric, relation, cpu_right)

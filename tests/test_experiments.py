@@ -330,6 +330,11 @@ def test_report_sets_the_per_type_normaliser_beside_the_pooled_mlp_at_their_comm
     section = text.split("pooled or per node type (Snowflake on centipede_6, 2-core CPU)")[1].split("## Commands")[0]
     # seeds 5 and 7 per type at 1,536 steps: 6.0
     assert "| seeds | 1 | 2 |" in section and "| episode return | 3.0 | 6.0 |" in section
+    # the orderings on the CPU, per type (no GPU job per type has run, so none in the GPU table): over
+    # the last 10% of the 2,560 steps both reached, Snowflake's 5 and 7 against the MLP's 2, 4, 6
+    claim = "Snowflake ≈ MLP on centipede_20" + report.PER_TYPE_CLAIM
+    row = f"| {claim} | centipede_6 | snowflake-c6-b512-node-type 6.000 (1.000) ≈ mlp-c6-b512-node-type 4.000 (1.155) |"
+    assert row in text and text.count(claim) == 1
 
 
 def test_report_sets_the_per_type_chapter_5_jobs_beside_the_pooled_ones_at_their_common_steps(tmp_path):
@@ -417,7 +422,8 @@ def test_orderings_by_hand(tmp_path):
     assert report.order((10.0, 1.0), (5.0, 1.0)) == ">" and report.order((5.0, 1.0), (10.0, 1.0)) == "<"
     assert report.order((10.0, 3.0), (5.0, 1.0)) == "≈" and report.order((1.0, float("nan")), (9.0, 1.0)) == "?"
     # every CPU counterpart names a claim of the GPU table (a misspelt one would drop its row unseen)
-    assert set(report.CPU_CLAIMS) <= {claim for claim, *_ in report.CLAIMS}
+    named = {claim for claim, *_ in report.CLAIMS}
+    assert set(report.CPU_CLAIMS) <= named | {claim + report.PER_TYPE_CLAIM for claim in named}
     results = tmp_path / "results"
     rows = lambda *r: [[(s, x, 0.01) for s in range(100, 1100, 100)] for x in r]  # noqa: E731
     # Amorpheus 20, 22, 24 (mean 22, s.e. 1.15) over SMP 10, 11, 12 (11, 0.58): gap 11 > 2.58
