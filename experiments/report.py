@@ -918,7 +918,7 @@ def _pair_section(heading: str, text: list[str], jobs: dict[str, Job], compared:
 CPU_OBSNORM = "cpu-obsnorm-c6"
 CPU_OBSNORM_JOBS = tuple(job.name for job in CPU_EXPERIMENTS[CPU_OBSNORM])
 CPU_OBSNORM_SEEDS = "cpu-obsnorm-c6-seeds"  # run.py's later seeds of its one-seed jobs, shown with them
-LATER_SEEDED = {job.name for job in CPU_EXPERIMENTS[CPU_OBSNORM_SEEDS]}
+LATER_SEEDED = {job.name: job.first_seed for job in CPU_EXPERIMENTS[CPU_OBSNORM_SEEDS]}  # name -> its seed
 
 
 def cpu_obsnorm(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[str]:
@@ -936,7 +936,8 @@ def cpu_obsnorm(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[
             continue
         kind = KINDS[name.split("-")[0]]
         jobs = {"pooled over all nodes": pooled[name], "per node type": job}
-        later = f", its seed 1 from `{CPU_OBSNORM_SEEDS}`" if f"{name}-node-type" in LATER_SEEDED else ""
+        seed = LATER_SEEDED.get(f"{name}-node-type")
+        later = "" if seed is None else f", its seed {seed} from `{CPU_OBSNORM_SEEDS}`"
         text = [
             "PPO's running normaliser scales each node feature by a mean and variance. Pooled over every node (what",
             "every chapter 5 job above ran with), a feature index that holds the root's height, orientation or",
@@ -1033,7 +1034,7 @@ CPU_CLAIMS = {
 # chapter 5's again with the statistics per node type (cpu-obsnorm-c6's jobs, their later seeds with them)
 CPU_CLAIMS |= {
     f"{claim}{PER_TYPE_CLAIM}": (setting, (CPU_OBSNORM, f"{left}-node-type"), (CPU_OBSNORM, f"{right}-node-type"))
-    for claim, (setting, (experiment, left), (_, right)) in list(CPU_CLAIMS.items())
+    for claim, (setting, (experiment, left), (_, right)) in CPU_CLAIMS.items()
     if experiment == CPU_BATCH
 }
 

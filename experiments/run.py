@@ -592,6 +592,7 @@ def _evaluate(job: Job, seeds: list[pathlib.Path], results: pathlib.Path, args) 
     the env steps per seed of the policies evaluated."""
     evals = {}
     steps = min(_env_steps(c) for c in seeds)
+    env = job_environment(args.parallel)  # its share of the GPU's memory, as the jobs training beside it have
     for ev in job.evals:
         out = results / f"eval-{ev.name}"
         episodes = 2 if args.scale == "smoke" else args.eval_episodes
@@ -602,8 +603,6 @@ def _evaluate(job: Job, seeds: list[pathlib.Path], results: pathlib.Path, args) 
         t0 = time.time()
         left = max(1.0, args.deadline - t0)
         try:
-            # its share of the GPU's memory, as the jobs still training beside it have theirs
-            env = job_environment(args.parallel)
             proc = subprocess.run(ecmd, check=False, cwd=ROOT, capture_output=True, text=True, timeout=left, env=env)
             erc = proc.returncode
             # a failed table leaves the eval.json of an earlier one, and the log that goes with it
