@@ -778,31 +778,33 @@ def frozen_groups(command: str) -> str:
 CPU_FROZEN_SEEDS = "cpu-frozen-c6-seeds"  # run.py's seeds 1 and 2 of those jobs, shown with them
 
 
-def with_later_seeds(jobs: dict[str, Job], results: pathlib.Path, experiment: str) -> dict[str, str]:
-    """Adds to each of `jobs` (by name) the seeds that run.py's `experiment` trained again from later
-    seeds, once they have reached the job's steps (so that seeds still running do not pull a whole
-    table back to their steps). Returns, for the others, how far they are: job name -> 'seeds 1 and
-    2 of JOB at N of M'."""
+def with_later_seeds(jobs: dict[str, Job], results: pathlib.Path, *experiments: str) -> dict[str, str]:
+    """Adds to each of `jobs` (by name) the seeds that run.py's `experiments`, in turn, trained again
+    from later seeds, once they have reached the job's steps (so that seeds still running do not pull
+    a whole table back to their steps). Returns, for the others, how far they are: job name ->
+    'seeds 1 and 2 of JOB at N of M' (joined by '; ' where several experiments have such seeds)."""
     running = {}
-    for more in cpu_jobs(results, experiment, tuple(jobs)):
-        name = more.folder.name
-        if more.meta["env_steps"] >= jobs[name].meta["env_steps"]:
-            jobs[name] = jobs[name].with_seeds_of(more)
-        else:
+    for experiment in experiments:
+        for more in cpu_jobs(results, experiment, tuple(jobs)):
+            name = more.folder.name
+            if more.meta["env_steps"] >= jobs[name].meta["env_steps"]:
+                jobs[name] = jobs[name].with_seeds_of(more)
+                continue
             seeds = " and ".join(seed_number(c) for c in more.csvs)
             label = "seeds" if len(more.csvs) > 1 else "seed"
-            running[name] = f"{label} {seeds} of {name} at {more.meta['env_steps']:,} of {more.meta['planned_steps']:,}"
+            text = f"{label} {seeds} of {name} at {more.meta['env_steps']:,} of {more.meta['planned_steps']:,}"
+            running[name] = f"{running[name]}; {text}" if name in running else text
     return running
 
 
 def seeded_cpu_jobs(
-    results: pathlib.Path, experiment: str, names, later: str | None = None
+    results: pathlib.Path, experiment: str, names, *later: str
 ) -> tuple[dict[str, Job], dict[str, str]]:
     """The CPU runs of `experiment` by job name, in the order of `names`, each with the seeds that
-    the experiment `later` trained again once they have reached its steps; and, for the others,
-    how far those seeds are (with_later_seeds). No later seeds where `later` is None."""
+    the experiments `later` trained again once they have reached its steps; and, for the others,
+    how far those seeds are (with_later_seeds). No later seeds where `later` is empty."""
     jobs = {j.folder.name: j for j in cpu_jobs(results, experiment, names)}
-    return jobs, (with_later_seeds(jobs, results, later) if later else {})
+    return jobs, with_later_seeds(jobs, results, *later)
 
 
 def _pending(running: dict[str, str], prefix: str = "") -> list[str]:
@@ -918,7 +920,13 @@ def _pair_section(heading: str, text: list[str], jobs: dict[str, Job], compared:
 CPU_OBSNORM = "cpu-obsnorm-c6"
 CPU_OBSNORM_JOBS = tuple(job.name for job in CPU_EXPERIMENTS[CPU_OBSNORM])
 CPU_OBSNORM_SEEDS = "cpu-obsnorm-c6-seeds"  # run.py's later seeds of its one-seed jobs, shown with them
-LATER_SEEDED = {job.name: job.first_seed for job in CPU_EXPERIMENTS[CPU_OBSNORM_SEEDS]}  # name -> its seed
+CPU_OBSNORM_SEED_2 = "cpu-obsnorm-c6-seed-2"  # and the seed after those
+CPU_OBSNORM_LATER = (CPU_OBSNORM_SEEDS, CPU_OBSNORM_SEED_2)
+# job name -> [(seed, the experiment that trains it)], in seed order
+LATER_SEEDED = {
+    name: [(job.first_seed, e) for e in CPU_OBSNORM_LATER for job in CPU_EXPERIMENTS[e] if job.name == name]
+    for name in CPU_OBSNORM_JOBS
+}
 
 
 def cpu_obsnorm(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[str]:
@@ -926,7 +934,7 @@ def cpu_obsnorm(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[
     steps per update (statistics pooled over every node, with its later seeds) beside
     `run.py cpu-obsnorm-c6`'s (the same job, statistics per node type, with the later seeds of
     cpu-obsnorm-c6-seeds), at the env steps both have reached."""
-    typed, running_typed = seeded_cpu_jobs(results, CPU_OBSNORM, CPU_OBSNORM_JOBS, CPU_OBSNORM_SEEDS)
+    typed, running_typed = seeded_cpu_jobs(results, CPU_OBSNORM, CPU_OBSNORM_JOBS, *CPU_OBSNORM_LATER)
     per_type = {name.removesuffix("-node-type"): job for name, job in typed.items()}
     pooled, running = seeded_cpu_jobs(results, CPU_BATCH, tuple(per_type), CPU_BATCH_SEEDS)
     running |= {name.removesuffix("-node-type"): f"per type: {text}" for name, text in running_typed.items()}
@@ -936,8 +944,9 @@ def cpu_obsnorm(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[
             continue
         kind = KINDS[name.split("-")[0]]
         jobs = {"pooled over all nodes": pooled[name], "per node type": job}
-        seed = LATER_SEEDED.get(f"{name}-node-type")
-        later = "" if seed is None else f", its seed {seed} from `{CPU_OBSNORM_SEEDS}`"
+        seeds = LATER_SEEDED.get(f"{name}-node-type", [])
+        later = " and".join(f" its seed {seed} from `{experiment}`" for seed, experiment in seeds)
+        later = f",{later}" if later else ""
         text = [
             "PPO's running normaliser scales each node feature by a mean and variance. Pooled over every node (what",
             "every chapter 5 job above ran with), a feature index that holds the root's height, orientation or",
@@ -1046,7 +1055,7 @@ def cpu_runs(results: pathlib.Path) -> dict[str, dict[str, Job]]:
         CPU_BATCH: seeded_cpu_jobs(results, CPU_BATCH, CPU_BATCH_JOBS, CPU_BATCH_SEEDS)[0],
         CPU_TOPOLOGY: seeded_cpu_jobs(results, CPU_TOPOLOGY, CPU_TOPOLOGY_JOBS, CPU_TOPOLOGY_SEEDS)[0],
         CPU_WALKER: seeded_cpu_jobs(results, CPU_WALKER, CPU_WALKER_JOBS)[0],
-        CPU_OBSNORM: seeded_cpu_jobs(results, CPU_OBSNORM, CPU_OBSNORM_JOBS, CPU_OBSNORM_SEEDS)[0],
+        CPU_OBSNORM: seeded_cpu_jobs(results, CPU_OBSNORM, CPU_OBSNORM_JOBS, *CPU_OBSNORM_LATER)[0],
     }
 
 

@@ -311,6 +311,11 @@ CPU_EXPERIMENTS["cpu-obsnorm-c6"] = tuple(
 CPU_EXPERIMENTS["cpu-obsnorm-c6-seeds"] = tuple(
     dataclasses.replace(job, first_seed=1) for job in CPU_EXPERIMENTS["cpu-obsnorm-c6"] if job.seeds == 1
 )
+# seed 2 of the same jobs, the third seed of each (an experiment of its own, as its run folders hold
+# seed 1's)
+CPU_EXPERIMENTS["cpu-obsnorm-c6-seed-2"] = tuple(
+    dataclasses.replace(job, first_seed=2) for job in CPU_EXPERIMENTS["cpu-obsnorm-c6-seeds"]
+)
 ALL_EXPERIMENTS = {**EXPERIMENTS, **CPU_EXPERIMENTS}
 
 

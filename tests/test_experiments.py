@@ -337,6 +337,54 @@ def test_report_sets_the_per_type_normaliser_beside_the_pooled_mlp_at_their_comm
     assert row in text and text.count(claim) == 1
 
 
+def _snowflake_obsnorm_section(results: pathlib.Path, docs: pathlib.Path) -> str:
+    text = report.report(results, docs / "results.md")
+    return text.split("pooled or per node type (Snowflake on centipede_6, 2-core CPU)")[1].split("## Commands")[0]
+
+
+def test_report_adds_the_third_per_type_seed_once_it_has_reached_the_others(tmp_path):
+    results, name = tmp_path / "results", "snowflake-c6-b512-node-type"
+    typed, seed_1, seed_2 = (
+        _listed(report.CPU_OBSNORM),
+        _listed(report.CPU_OBSNORM_SEEDS),
+        _listed(report.CPU_OBSNORM_SEED_2),
+    )
+    assert set(seed_2) == set(seed_1) == {name, "nervenet-c6-b512-node-type"}
+    # seed 1's command with seed 2 and its own folder
+    assert seed_2[name] == seed_1[name].replace("--seed 1", "--seed 2").replace(
+        report.CPU_OBSNORM_SEEDS + "/", report.CPU_OBSNORM_SEED_2 + "/"
+    )
+    pooled = [[(s, 3.0, 0.01) for s in range(512, 2048, 512)]]
+    _job(
+        results / report.CPU_BATCH / "snowflake-c6-b512",
+        "partial",
+        pooled,
+        command=typed[name].replace("node_type", "feature"),
+    )
+    for seed, value, folder in ((0, 5.0, report.CPU_OBSNORM), (1, 7.0, report.CPU_OBSNORM_SEEDS)):
+        rows = [[(s, value, 0.01) for s in range(512, 4096, 512)]]
+        _job(results / folder / name, "partial", rows, first_seed=seed)
+    section = _snowflake_obsnorm_section(results, tmp_path / "docs")
+    assert "its seed 1 from `cpu-obsnorm-c6-seeds` and its seed 2 from `cpu-obsnorm-c6-seed-2`" in section
+    assert "| seeds | 1 | 2 |" in section and "| episode return | 3.0 | 6.0 |" in section
+    # seed 2 short of the 3,584 steps of seeds 0 and 1: listed under the table, not in it
+    _job(results / report.CPU_OBSNORM_SEED_2 / name, "partial", [[(512, 9.0, 0.01)]], first_seed=2)
+    section = _snowflake_obsnorm_section(results, tmp_path / "docs")
+    assert "| seeds | 1 | 2 |" in section and "| episode return | 3.0 | 6.0 |" in section
+    assert f"not yet in the table: per type: seed 2 of {name} at 512 of" in section
+    # once there, in it: seeds 5, 7 and 9 at the pooled job's 1,536 steps
+    shutil.rmtree(results / report.CPU_OBSNORM_SEED_2 / name)
+    _job(
+        results / report.CPU_OBSNORM_SEED_2 / name,
+        "partial",
+        [[(s, 9.0, 0.01) for s in range(512, 4096, 512)]],
+        first_seed=2,
+    )
+    section = _snowflake_obsnorm_section(results, tmp_path / "docs")
+    assert "| seeds | 1 | 3 |" in section and "| episode return | 3.0 | 7.0 |" in section
+    assert "not yet in the table" not in section
+
+
 def test_report_sets_the_per_type_chapter_5_jobs_beside_the_pooled_ones_at_their_common_steps(tmp_path):
     results = tmp_path / "results"
     # the same twelve jobs, only the normaliser differs; the centipede_20 ones listed first
