@@ -468,7 +468,8 @@ def node_type(pooled: dict[str, Job], typed: dict[str, Job], figures: pathlib.Pa
     for n in CENTIPEDES:
         groups = {}
         for kind, label in KINDS.items():
-            if f"{kind}-c{n}" in typed:
+            # a figure once a per-type job has logged an update (a first call may end in its start-up)
+            if f"{kind}-c{n}" in typed and typed[f"{kind}-c{n}"].meta["env_steps"] > 0:
                 if f"{kind}-c{n}" in pooled:
                     groups[f"{label}, pooled"] = pooled[f"{kind}-c{n}"]
                 groups[f"{label}, per type"] = typed[f"{kind}-c{n}"]

@@ -393,6 +393,18 @@ def test_report_sets_the_per_type_chapter_5_jobs_beside_the_pooled_ones_at_their
     assert list(typed)[:3] == ["snowflake-c20", "mlp-c20", "nervenet-c20"] and set(typed) == set(pooled)
     for name, command in typed.items():
         assert "node_type" in command and [a if a != "node_type" else "feature" for a in command] == pooled[name]
+    # a first call stopped in its start-up: a row of dashes, and no figure with only the pooled curve
+    stopped = results / "ch5-node-type" / "snowflake-c20"
+    stopped.mkdir(parents=True)
+    meta = {"status": "partial", "command": "python train.py ...", "device": "test", "date": "2026-12-25"}
+    (stopped / "meta.json").write_text(json.dumps({**meta, "train_wall_s": 1.0, "env_steps": 0, "planned_steps": 1000}))
+    _job(results / "ch5-scaling" / "snowflake-c20", "finished", [[(s, 5.0, 0.01) for s in range(100, 1100, 100)]])
+    text = report.report(results, tmp_path / "docs" / "results.md")
+    assert "| snowflake-c20 | 0 *partial* | — | — | — | — |" in text
+    assert "fig5_7_node_type_c20" not in text
+    assert not (tmp_path / "docs" / "media" / "results" / "fig5_7_node_type_c20.png").exists()
+    shutil.rmtree(stopped)
+    shutil.rmtree(results / "ch5-scaling" / "snowflake-c20")
     # pooled MLP on centipede_20 at return 1 to 1,000 steps; per type at 2 and 4 (two seeds) to 500
     _job(results / "ch5-scaling" / "mlp-c20", "finished", [[(s, 1.0, 0.01) for s in range(100, 1100, 100)]])
     rows = lambda r: [(s, r, 0.02) for s in range(100, 600, 100)]  # noqa: E731
