@@ -49,6 +49,8 @@ if ls "$src"/jobcache.tgz.part-* > /dev/null 2>&1; then
         cp "$src"/jobcache.tgz.part-* ".carry/$slug/"
         echo "the card's carried cache and this call's would not fit a call together: kept this call's"
     fi
+    # the stack of the call merged last, which the next call compares with its own
+    [ -f "$src/stack.txt" ] && cp "$src/stack.txt" ".carry/$slug/stack.txt"
     echo "carried cache for $slug: $(cat ".carry/$slug"/jobcache.tgz.part-* | tar -tzf - | grep -vc '/$') entries, $(($(du -cb ".carry/$slug"/* | tail -1 | cut -f1) / 1000000)) MB"
     rm -rf "$merged" "$merged.tgz"
 fi

@@ -1,6 +1,7 @@
 # Sourced by the bench/gpu_*.sh device scripts: the result folder, progress stamps, the filter
-# for MJX's notice that the optional Warp backend is missing, the card's name, and that name as a
-# folder name (the per-card compilation cache, .carry/CARD/; bench/gpu_collect.sh sources this too).
+# for MJX's notice that the optional Warp backend is missing, the card's name, that name as a
+# folder name (the per-card compilation cache, .carry/CARD/; bench/gpu_collect.sh sources this too),
+# and the software stack that the cache's keys hold.
 set -u
 out=${OUT:-bench/out}
 mkdir -p "$out"
@@ -8,3 +9,11 @@ stamp() { echo "== $(date +%T) $*" | tee -a "$out/steps.log"; }
 quiet() { grep --line-buffered -v "import warp\|mujoco_warp"; }
 card() { nvidia-smi --query-gpu=name --format=csv,noheader | head -1; }
 card_slug() { tr -c 'A-Za-z0-9\n' '_' < "$1" | head -1; }  # card_slug CARD_TXT
+# The software besides the card that compiled programs' cache keys hold: two machines of one card
+# whose driver, CUDA or jax differ share no entry (bench/RESULTS.md, seventy-second attempt).
+stack() {
+    echo "driver $(nvidia-smi --query-gpu=driver_version --format=csv,noheader | head -1)"
+    XLA_PYTHON_CLIENT_PREALLOCATE=false python3 -c 'import jax, jaxlib
+print("jax", jax.__version__, "jaxlib", jaxlib.__version__)
+print("platform", " ".join(jax.devices()[0].client.platform_version.split()))' 2>&1 | quiet || echo "jax: not read"
+}

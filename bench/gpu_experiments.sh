@@ -29,6 +29,12 @@ card | tee "$out/card.txt"
 # The jobs' compilation cache is kept per card (.carry/CARD/): its keys hold the card, so another
 # card's programs are only misses.
 carried=.carry/$(card_slug "$out/card.txt")
+# The stack this call's programs compile under, beside the one the carried cache was last merged
+# from (.carry/CARD/stack.txt, bench/gpu_collect.sh): where they differ, expect a cold compile.
+stack | tee "$out/stack.txt"
+if [ -f "$carried/stack.txt" ] && ! cmp -s "$carried/stack.txt" "$out/stack.txt"; then
+    echo "the carried cache was last merged from another stack ($(tr '\n' ' ' < "$carried/stack.txt")): expect its programs to be compiled anew"
+fi
 ls "$carried"/jobcache.tgz.part-* > /dev/null 2>&1 && cat "$carried"/jobcache.tgz.part-* | tar --keep-newer-files -xzf - -C /tmp 2>/dev/null
 # Every entry's access time set back to its modification time, so that its first read in this call
 # marks it (relatime updates an access time that is not later than the change time, which touch
