@@ -934,7 +934,7 @@ def cpu_obsnorm(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[
     """The observation normaliser's grouping on centipede_6, per policy: cpu-batch-c6's job at 512
     steps per update (statistics pooled over every node, with its later seeds) beside
     `run.py cpu-obsnorm-c6`'s (the same job, statistics per node type, with the later seeds of
-    cpu-obsnorm-c6-seeds), at the env steps both have reached."""
+    cpu-obsnorm-c6-seeds and cpu-obsnorm-c6-seed-2), at the env steps both have reached."""
     typed, running_typed = seeded_cpu_jobs(results, CPU_OBSNORM, CPU_OBSNORM_JOBS, *CPU_OBSNORM_LATER)
     per_type = {name.removesuffix("-node-type"): job for name, job in typed.items()}
     pooled, running = seeded_cpu_jobs(results, CPU_BATCH, tuple(per_type), CPU_BATCH_SEEDS)
