@@ -31,7 +31,9 @@ card | tee "$out/card.txt"
 carried=.carry/$(card_slug "$out/card.txt")
 # The stack this call's programs compile under, beside the one the carried cache was last merged
 # from (.carry/CARD/stack.txt, bench/gpu_collect.sh): where they differ, expect a cold compile.
-stack | tee "$out/stack.txt"
+# (read once a machine: a warm one keeps /tmp between calls, and jax's start on the GPU is seconds)
+[ -s /tmp/stack.txt ] || stack > /tmp/stack.txt
+tee "$out/stack.txt" < /tmp/stack.txt
 if [ -f "$carried/stack.txt" ] && ! cmp -s "$carried/stack.txt" "$out/stack.txt"; then
     echo "the carried cache was last merged from another stack ($(tr '\n' ' ' < "$carried/stack.txt")): expect its programs to be compiled anew"
 fi

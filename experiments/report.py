@@ -468,11 +468,12 @@ def node_type(pooled: dict[str, Job], typed: dict[str, Job], figures: pathlib.Pa
     for n in CENTIPEDES:
         groups = {}
         for kind, label in KINDS.items():
+            name = f"{kind}-c{n}"
             # a figure once a per-type job has logged an update (a first call may end in its start-up)
-            if f"{kind}-c{n}" in typed and typed[f"{kind}-c{n}"].meta["env_steps"] > 0:
-                if f"{kind}-c{n}" in pooled:
-                    groups[f"{label}, pooled"] = pooled[f"{kind}-c{n}"]
-                groups[f"{label}, per type"] = typed[f"{kind}-c{n}"]
+            if name in typed and typed[name].meta["env_steps"] > 0:
+                if name in pooled:
+                    groups[f"{label}, pooled"] = pooled[name]
+                groups[f"{label}, per type"] = typed[name]
         if groups:
             path = figures / f"fig5_7_node_type_c{n}.png"
             title = f"centipede_{n}, pooled and per-type statistics"
@@ -945,9 +946,8 @@ def cpu_obsnorm(results: pathlib.Path, figures: pathlib.Path, rel: str) -> list[
             continue
         kind = KINDS[name.split("-")[0]]
         jobs = {"pooled over all nodes": pooled[name], "per node type": job}
-        seeds = LATER_SEEDED.get(f"{name}-node-type", [])
-        later = " and".join(f" its seed {seed} from `{experiment}`" for seed, experiment in seeds)
-        later = f",{later}" if later else ""
+        later = " and ".join(f"its seed {seed} from `{e}`" for seed, e in LATER_SEEDED.get(f"{name}-node-type", []))
+        later = f", {later}" if later else ""
         text = [
             "PPO's running normaliser scales each node feature by a mean and variance. Pooled over every node (what",
             "every chapter 5 job above ran with), a feature index that holds the root's height, orientation or",

@@ -280,6 +280,12 @@ def test_report_adds_the_later_seeds_of_the_cpu_batch_runs(tmp_path):
     assert "*partial*, not yet in the table: seeds 1 and 2 of snowflake-c6-b512 at 1,024 of 1,000 env steps." in text
 
 
+def _snowflake_obsnorm_section(text: str) -> str:
+    """The report's section on Snowflake's observation statistics, pooled or per type."""
+    section = text.split("pooled or per node type (Snowflake on centipede_6, 2-core CPU)")[1]
+    return section.split("## Commands", maxsplit=1)[0]
+
+
 def test_report_sets_the_per_type_normaliser_beside_the_pooled_mlp_at_their_common_steps(tmp_path):
     results = tmp_path / "results"
     listed = _listed(report.CPU_OBSNORM)
@@ -308,7 +314,7 @@ def test_report_sets_the_per_type_normaliser_beside_the_pooled_mlp_at_their_comm
     _job(results / report.CPU_BATCH / "snowflake-c6-b512", "partial", pooled_rows, command=pooled)
     _job(results / report.CPU_OBSNORM / "snowflake-c6-b512-node-type", "partial", typed_rows, command=typed)
     text = report.report(results, tmp_path / "docs" / "results.md")
-    section = text.split("pooled or per node type (Snowflake on centipede_6, 2-core CPU)")[1].split("## Commands")[0]
+    section = _snowflake_obsnorm_section(text)
     assert "All at 1,536 env steps per seed" in section and "| episode return | 3.0 | 5.0 |" in section
     assert (tmp_path / "docs" / "media" / "results" / "cpu_obsnorm_snowflake_return.png").stat().st_size > 0
     # seed 1 per type (cpu-obsnorm-c6-seeds, seed 0's command from seed 1): listed under the table
@@ -321,13 +327,13 @@ def test_report_sets_the_per_type_normaliser_beside_the_pooled_mlp_at_their_comm
     seed_1 = results / report.CPU_OBSNORM_SEEDS / "snowflake-c6-b512-node-type"
     _job(seed_1, "partial", [[(512, 7.0, 0.01)]], first_seed=1, command=later["snowflake-c6-b512-node-type"])
     text = report.report(results, tmp_path / "docs" / "results.md")
-    section = text.split("pooled or per node type (Snowflake on centipede_6, 2-core CPU)")[1].split("## Commands")[0]
+    section = _snowflake_obsnorm_section(text)
     assert "| seeds | 1 | 1 |" in section and "| episode return | 3.0 | 5.0 |" in section
     assert "not yet in the table: per type: seed 1 of snowflake-c6-b512-node-type at 512 of" in section
     shutil.rmtree(seed_1)
     _job(seed_1, "partial", [[(s, 7.0, 0.01) for s in range(512, 4096, 512)]], first_seed=1)
     text = report.report(results, tmp_path / "docs" / "results.md")
-    section = text.split("pooled or per node type (Snowflake on centipede_6, 2-core CPU)")[1].split("## Commands")[0]
+    section = _snowflake_obsnorm_section(text)
     # seeds 5 and 7 per type at 1,536 steps: 6.0
     assert "| seeds | 1 | 2 |" in section and "| episode return | 3.0 | 6.0 |" in section
     # the orderings on the CPU, per type (no GPU job per type has run, so none in the GPU table): over
@@ -335,11 +341,6 @@ def test_report_sets_the_per_type_normaliser_beside_the_pooled_mlp_at_their_comm
     claim = "Snowflake ≈ MLP on centipede_20" + report.PER_TYPE_CLAIM
     row = f"| {claim} | centipede_6 | snowflake-c6-b512-node-type 6.000 (1.000) ≈ mlp-c6-b512-node-type 4.000 (1.155) |"
     assert row in text and text.count(claim) == 1
-
-
-def _snowflake_obsnorm_section(results: pathlib.Path, docs: pathlib.Path) -> str:
-    text = report.report(results, docs / "results.md")
-    return text.split("pooled or per node type (Snowflake on centipede_6, 2-core CPU)")[1].split("## Commands")[0]
 
 
 def test_report_adds_the_third_per_type_seed_once_it_has_reached_the_others(tmp_path):
@@ -364,12 +365,12 @@ def test_report_adds_the_third_per_type_seed_once_it_has_reached_the_others(tmp_
     for seed, value, folder in ((0, 5.0, report.CPU_OBSNORM), (1, 7.0, report.CPU_OBSNORM_SEEDS)):
         rows = [[(s, value, 0.01) for s in range(512, 4096, 512)]]
         _job(results / folder / name, "partial", rows, first_seed=seed)
-    section = _snowflake_obsnorm_section(results, tmp_path / "docs")
+    section = _snowflake_obsnorm_section(report.report(results, tmp_path / "docs" / "results.md"))
     assert "its seed 1 from `cpu-obsnorm-c6-seeds` and its seed 2 from `cpu-obsnorm-c6-seed-2`" in section
     assert "| seeds | 1 | 2 |" in section and "| episode return | 3.0 | 6.0 |" in section
     # seed 2 short of the 3,584 steps of seeds 0 and 1: listed under the table, not in it
     _job(results / report.CPU_OBSNORM_SEED_2 / name, "partial", [[(512, 9.0, 0.01)]], first_seed=2)
-    section = _snowflake_obsnorm_section(results, tmp_path / "docs")
+    section = _snowflake_obsnorm_section(report.report(results, tmp_path / "docs" / "results.md"))
     assert "| seeds | 1 | 2 |" in section and "| episode return | 3.0 | 6.0 |" in section
     assert f"not yet in the table: per type: seed 2 of {name} at 512 of" in section
     # once there, in it: seeds 5, 7 and 9 at the pooled job's 1,536 steps
@@ -380,7 +381,7 @@ def test_report_adds_the_third_per_type_seed_once_it_has_reached_the_others(tmp_
         [[(s, 9.0, 0.01) for s in range(512, 4096, 512)]],
         first_seed=2,
     )
-    section = _snowflake_obsnorm_section(results, tmp_path / "docs")
+    section = _snowflake_obsnorm_section(report.report(results, tmp_path / "docs" / "results.md"))
     assert "| seeds | 1 | 3 |" in section and "| episode return | 3.0 | 7.0 |" in section
     assert "not yet in the table" not in section
 
