@@ -26,47 +26,25 @@ tar -xzf "$src/results.tgz"
 # sends back only the entries it read or wrote, and a warm call reads few: the 74 programs of a
 # resume from a whole checkpoint, not the eager programs of the fresh state that a fresh machine's
 # resume from a portable export builds (bench/RESULTS.md, seventieth attempt). Kept alone, the
-# warm call's set dropped those after every chain. Where the union would not fit a call, the
-# call's own set replaces the card's.
+# warm call's set dropped those after every chain. Where the union would not fit a call,
+# bench/carry_cache.py drops the entries that came back longest ago, of whichever card.
 OUT=$src . bench/gpu_common.sh  # card_slug (its result folder is the call's own)
 slug=$(card_slug "$src/card.txt")
 rm -f .carry/jobcache.tgz.part-*  # the layout before caches were kept per card
-tracked=$(git ls-files -z | xargs -0 du -cb 2> /dev/null | tail -1 | cut -f1)
-wheels=$(du -sb .whl 2> /dev/null | cut -f1 || echo 0)
 limit=$((64 * 1024 * 1024))  # what one call carries
+# what a call carries beside .carry: the checkout (tracked files and new ones not ignored) and .whl
+room() {
+    local checkout wheels
+    checkout=$(git ls-files -z --cached --others --exclude-standard | du -cb --files0-from=- 2> /dev/null | tail -1 | cut -f1)
+    wheels=$(du -sb .whl 2> /dev/null | cut -f1 || echo 0)
+    echo $((limit - checkout - wheels))
+}
 if ls "$src"/jobcache.tgz.part-* > /dev/null 2>&1; then
-    merged=$(mktemp -d)
-    if ls ".carry/$slug"/jobcache.tgz.part-* > /dev/null 2>&1; then
-        cat ".carry/$slug"/jobcache.tgz.part-* | tar -xzf - -C "$merged"
-    fi
-    cat "$src"/jobcache.tgz.part-* | tar -xzf - -C "$merged"
-    tar -czf "$merged.tgz" -C "$merged" jobcache
-    rm -rf ".carry/$slug"
-    mkdir -p ".carry/$slug"
-    if [ $((tracked + wheels + $(stat -c %s "$merged.tgz"))) -le "$limit" ]; then
-        split -b 15000000 "$merged.tgz" ".carry/$slug/jobcache.tgz.part-"
-    else
-        cp "$src"/jobcache.tgz.part-* ".carry/$slug/"
-        echo "the card's carried cache and this call's would not fit a call together: kept this call's"
-    fi
+    python bench/carry_cache.py --carry .carry --room "$(room)" --card "$slug" --call "$src"
     # the stack of the call merged last, which the next call compares with its own
-    [ -f "$src/stack.txt" ] && cp "$src/stack.txt" ".carry/$slug/stack.txt"
-    echo "carried cache for $slug: $(cat ".carry/$slug"/jobcache.tgz.part-* | tar -tzf - | grep -vc '/$') entries, $(($(du -cb ".carry/$slug"/* | tail -1 | cut -f1) / 1000000)) MB"
-    rm -rf "$merged" "$merged.tgz"
+    [ -f "$src/stack.txt" ] && [ -d ".carry/$slug" ] && cp "$src/stack.txt" ".carry/$slug/stack.txt"
 fi
 python experiments/report.py
-cache=$(du -sb .carry 2> /dev/null | cut -f1 || echo 0)
-echo "a call carries $(((tracked + wheels) / 1000000)) MB with .whl, $(((tracked + wheels + cache) / 1000000)) MB with .carry too (limit $((limit / 1000000)) MB)"
-# Caches that would take a call past its limit are dropped here rather than left to make the next
-# call fail: other cards' first, then this card's.
-for dir in .carry/*/; do
-    [ -d "$dir" ] || continue
-    [ $((tracked + wheels + $(du -sb .carry | cut -f1))) -le "$limit" ] && break
-    [ "$dir" = ".carry/$slug/" ] && continue
-    rm -rf "$dir"
-    echo "dropped ${dir%/}, another card's compilation cache, to keep a call within its limit"
-done
-if [ -d .carry ] && [ $((tracked + wheels + $(du -sb .carry | cut -f1))) -gt "$limit" ]; then
-    rm -rf .carry
-    echo "the compilation cache would not fit a call beside the checkout and .whl: dropped; carry .whl alone"
-fi
+# docs/ and the figures may have grown: fit .carry again, the least recently used entries first
+[ -d .carry ] && python bench/carry_cache.py --carry .carry --room "$(room)"
+echo "a call carries $(((limit - $(room)) / 1000000)) MB with .whl, $(((limit - $(room) + $(du -sb .carry 2> /dev/null | cut -f1 || echo 0)) / 1000000)) MB with .carry too (limit $((limit / 1000000)) MB)"
