@@ -12,28 +12,28 @@
     python experiments/run.py --park ch5-frozen/centipede_6-frozen-sets   # not carried for now
     python experiments/report.py                              # docs/results.md from the results
 
-A job is one train.py run (three seeds vmapped in one jit) and the eval.py tables that belong to
-it, run right after training on the same machine (checkpoints of thousands of environments stay in
+A job is one train.py run (three seeds vmapped in one jit) and the eval.py tables that belong to it,
+run right after training on the same machine (checkpoints of thousands of environments stay in
 experiments/runs/, which git ignores). Raw results land in experiments/results/EXP/JOB/: progress
 CSVs per seed and the job's train.log, gzip-compressed (seed_<n>.csv.gz, train.log.gz), eval.json
 files and meta.json (command, card, date, wall time, steps and whether the run reached its planned
-steps). A job that already finished is skipped; one that ran out of the budget keeps what it
-logged and is marked partial, so every session adds results; one whose budget leaves no room for a
-start-up before its stop signal is not started at all. A partial job whose run folder is still
-there (a later call on the same machine) resumes from its last checkpoint (a TD3 job's every
-CHECKPOINT_EVERY updates, a PPO job's every PPO_CHECKPOINT_STEPS env steps, and when stopped); its
-wall time adds up over the calls. The run folder holds the job's own record (JOB_RECORD, its log),
-of which results/ gets copies, so a working tree that brings older copies of results/ (a device
-call re-sends the checkout) changes nothing. To go on on another machine, `--pack runs.tgz` writes
-the run folders without their checkpoints and TensorBoard events (logs, records and the newest
-portable export of each seed, TD3's made lean where it is large); unpacked into experiments/runs/
-there, a partial job continues from its export with fresh environments (PPO exactly; TD3 with an
-empty replay buffer, and from a lean export from its parameters alone, with fresh targets and
-optimiser), which its record lists call by call. What a checkout carries is experiments/resume.tgz;
-`--park EXP/JOB` takes a partial job that will not train for a while out of it (git keeps it, and
-experiments/parked.json names the commit), `--unpark` puts it back. A partial job whose run folder
-is not there (parked, or the pack not unpacked) is not run: training would start it again and write
-over its results (`--rerun` does that on purpose).
+steps). A job that already finished is skipped; one that ran out of the budget keeps what it logged
+and is marked partial, so every session adds results; one whose budget leaves no room for a start-up
+before its stop signal (a longer one for a job that starts afresh) is not started at all. A partial
+job whose run folder is still there (a later call on the same machine) resumes from its last
+checkpoint (a TD3 job's every CHECKPOINT_EVERY updates, a PPO job's every PPO_CHECKPOINT_STEPS env
+steps, and when stopped); its wall time adds up over the calls. The run folder holds the job's own
+record (JOB_RECORD, its log), of which results/ gets copies, so a working tree that brings older
+copies of results/ (a device call re-sends the checkout) changes nothing. To go on on another
+machine, `--pack runs.tgz` writes the run folders without their checkpoints and TensorBoard events
+(logs, records and the newest portable export of each seed, TD3's made lean where it is large);
+unpacked into experiments/runs/ there, a partial job continues from its export with fresh
+environments (PPO exactly; TD3 with an empty replay buffer, and from a lean export from its
+parameters alone, with fresh targets and optimiser), which its record lists call by call. What a
+checkout carries is experiments/resume.tgz; `--park EXP/JOB` takes a partial job that will not train
+for a while out of it (git keeps it, and experiments/parked.json names the commit), `--unpark` puts
+it back. A partial job whose run folder is not there (parked, or the pack not unpacked) is not run:
+training would start it again and write over its results (`--rerun` does that on purpose).
 
 `--scale smoke` shrinks every job to a few updates on a handful of environments and writes to
 experiments/results-smoke/ (a check of the pipeline, never a result).
@@ -365,6 +365,10 @@ CHECKPOINT_S = 30.0  # allowed for writing the checkpoint after the last update
 # on an H100 and an H200, from a checkpoint or an export) and the start of its first update. A
 # budget that leaves less would stop train.py before it trains at all, and only add an empty call.
 START_UP_S = 120.0
+# A job that starts afresh compiles every program of its policy and robot first: 281 s on an H200
+# that had no cache of them (bench/RESULTS.md, seventy-third attempt), and a budget that left 201 s
+# stopped one on an H100 before its first update, with no checkpoint to go on from (seventy-second).
+FRESH_START_UP_S = 300.0
 
 
 def gzipped(src: pathlib.Path, target: pathlib.Path) -> None:
@@ -498,10 +502,11 @@ def run_job(exp: str, job: Job, args) -> dict | None:
     started = time.time()
     budget = max(1.0, args.deadline - started)
     grace = stop_grace(run_dir) if resumed else STOP_GRACE_S
-    if budget - grace < START_UP_S:  # before anything of the run folder is touched
+    start_up, kind = (START_UP_S, "start-up") if resumed else (FRESH_START_UP_S, "fresh start-up")
+    if budget - grace < start_up:  # before anything of the run folder is touched
         print(
             f"[{exp}/{job.name}] not run: {budget:.0f} s of budget, less the {grace:.0f} s kept for its "
-            f"slowest update and checkpoint, leave under the {START_UP_S:.0f} s of a start-up",
+            f"slowest update and checkpoint, leave under the {start_up:.0f} s of a {kind}",
             flush=True,
         )
         return None

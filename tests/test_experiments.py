@@ -909,6 +909,26 @@ def test_parallel_jobs_run_at_once_each_with_its_share_of_gpu_memory(monkeypatch
         run.main(["ch6-walker", "--parallel", "0"])
 
 
+def test_a_job_that_starts_afresh_needs_room_for_its_first_compile(tmp_path, monkeypatch, capsys):
+    """A fresh job compiles all its programs first (281 s cold on an H200): a budget that leaves
+    260 s after the stop grace, enough for a resume's start-up, does not start one; 400 s does."""
+    monkeypatch.setattr(run, "ROOT", tmp_path)
+    monkeypatch.setattr(run, "_train", lambda *a, **k: pytest.fail("train.py started"))
+    job = next(j for j in run.EXPERIMENTS["ch5-node-type"] if j.name == "mlp-c20")
+    args = _run_args(None)
+    args.deadline = time.time() + 350  # 350 - 90 = 260 < 300
+    assert run.run_job("ch5-node-type", job, args) is None
+    assert "less the 90 s kept for its slowest update and checkpoint, leave under the 300 s of a fresh start-up" in (
+        capsys.readouterr().out
+    )
+    assert not run.run_folder("ch5-node-type", job, "full").exists()
+    started = []
+    monkeypatch.setattr(run, "_train", lambda *a, **k: started.append(a[0]) or 1)
+    args.deadline = time.time() + 400
+    run.run_job("ch5-node-type", job, args)
+    assert started and "--ppo.obs_norm" in started[0]
+
+
 def test_config_parsers_built_in_threads_at_once():
     """run.py --parallel builds train.py's parser in each job's thread (`resumable`); in a fresh
     interpreter, where no parser has been built yet, 8 at once all succeed (reading the fields'
