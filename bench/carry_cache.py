@@ -125,16 +125,20 @@ def drop_oldest(cards: dict[str, dict[str, Entry]], excess: int) -> list[tuple[s
     return removed
 
 
-def fit(carry: pathlib.Path, cards: dict[str, dict[str, Entry]], room: int) -> list[tuple[str, str]]:
-    """Writes every card's folder, dropping least recently used entries until all of .carry takes
-    at most `room` bytes, or no entry is left. Returns what was dropped."""
+def fit(carry: pathlib.Path, cards: dict[str, dict[str, Entry]], room: int, changed: set[str]) -> list[tuple[str, str]]:
+    """Writes the folders of the cards in `changed` (and of those that lose entries here), dropping
+    least recently used entries until all of .carry takes at most `room` bytes, or no entry is
+    left; the other folders stay as they are. Returns what was dropped."""
     dropped = []
     while True:
-        total = sum(write_card(carry / card, entries) for card, entries in cards.items())
-        total += sum(folder_bytes(f) for f in carry.iterdir() if f.is_dir() and f.name not in cards)
+        for card in changed:
+            write_card(carry / card, cards[card])
+        total = sum(folder_bytes(f) for f in carry.iterdir() if f.is_dir())
         if total <= room or not any(cards.values()):
             return dropped
-        dropped += drop_oldest(cards, total - room)
+        removed = drop_oldest(cards, total - room)
+        dropped += removed
+        changed = {card for card, _ in removed}
 
 
 def main(argv=None) -> int:
@@ -150,7 +154,7 @@ def main(argv=None) -> int:
     cards = {f.name: read_card(f) for f in sorted(args.carry.iterdir()) if f.is_dir() and parts(f)}
     if args.call is not None:
         merge(cards, args.card, read_entries(parts(args.call)), time.time())
-    dropped = fit(args.carry, cards, args.room)
+    dropped = fit(args.carry, cards, args.room, {args.card} if args.call is not None else set())
     for card in sorted({c for c, _ in dropped}):
         names = [n for c, n in dropped if c == card]
         print(f"dropped {len(names)} least recently used entries of {card}'s cache to fit a call")

@@ -46,5 +46,6 @@ if ls "$src"/jobcache.tgz.part-* > /dev/null 2>&1; then
 fi
 python experiments/report.py
 # docs/ and the figures may have grown: fit .carry again, the least recently used entries first
-[ -d .carry ] && python bench/carry_cache.py --carry .carry --room "$(room)"
-echo "a call carries $(((limit - $(room)) / 1000000)) MB with .whl, $(((limit - $(room) + $(du -sb .carry 2> /dev/null | cut -f1 || echo 0)) / 1000000)) MB with .carry too (limit $((limit / 1000000)) MB)"
+left=$(room)
+[ -d .carry ] && python bench/carry_cache.py --carry .carry --room "$left"
+echo "a call carries $(((limit - left) / 1000000)) MB with .whl, $(((limit - left + $(du -sb .carry 2> /dev/null | cut -f1 || echo 0)) / 1000000)) MB with .carry too (limit $((limit / 1000000)) MB)"

@@ -69,6 +69,10 @@ def test_a_calls_entries_go_over_its_cards_and_are_marked_used(tmp_path):
     parts = sorted((carry / "H100").glob("jobcache.tgz.part-*"))
     subprocess.run(["tar", "-xzf", "-", "-C", str(cache)], input=b"".join(p.read_bytes() for p in parts), check=True)
     assert (cache / "jobcache" / "c-cache").read_bytes() == b"added"
+    # a fit with room to spare writes nothing again
+    written = {p: p.stat().st_mtime_ns for p in (carry / "H100").iterdir()}
+    assert carry_cache.main(["--carry", str(carry), "--room", str(10**6)]) == 0
+    assert {p: p.stat().st_mtime_ns for p in (carry / "H100").iterdir()} == written
 
 
 def test_a_large_cache_is_split_into_parts_that_join(tmp_path, monkeypatch):
