@@ -19,6 +19,8 @@
 # ignored files) continues the jobs. Calls chained on one warm machine (the device keeps ignored
 # files between calls) continue a job from its whole checkpoint, a TD3 job's replay buffer
 # included; a fresh machine continues from the portable exports.
+# --list only prints the jobs' commands: nothing to unpack, run or pack (and no card to ask for)
+case " $* " in *" --list "*) exec python3 experiments/run.py "$@" ;; esac
 . "$(dirname "$0")/gpu_common.sh"
 mkdir -p experiments/runs
 # --keep-newer-files: on a machine still warm from an earlier call, what that call wrote (logs, and

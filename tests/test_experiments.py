@@ -4,6 +4,7 @@ import argparse
 import dataclasses
 import gzip
 import json
+import os
 import pathlib
 import shlex
 import shutil
@@ -149,6 +150,25 @@ def test_only_picks_a_job_by_name_or_as_experiment_and_job(capsys):
     assert "--only: no job ch5-node-type/snowflake-c20, snowflake-c21 in ch5-scaling" in capsys.readouterr().err
     assert run.picked("ch5-node-type", "mlp-c6", None)
     assert not run.picked("ch5-scaling", "mlp-c6", ["ch5-node-type/mlp-c6"])
+
+
+def test_the_device_script_only_lists_with_list(tmp_path):
+    """`bench/gpu_experiments.sh ... --list` prints the jobs' commands in their order, as run.py
+    does, and stops there: no card asked for, no pack or result folder written."""
+    argv = ["ch6-topology", "ch5-node-type", "--only", "ch6-topology/smp-star", "ch5-node-type/snowflake-c20"]
+    proc = subprocess.run(
+        ["bash", "bench/gpu_experiments.sh", *argv, "--list"],
+        check=False,
+        cwd=ROOT,
+        env={**os.environ, "OUT": str(tmp_path / "out")},
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr
+    listed = [line.split(":")[0] for line in proc.stdout.splitlines() if line.startswith("ch")]
+    assert listed == ["ch6-topology/smp-star", "ch5-node-type/snowflake-c20"]
+    assert not (tmp_path / "out").exists()
 
 
 def test_unknown_experiment_is_named(capsys):
