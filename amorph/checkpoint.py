@@ -87,7 +87,11 @@ def resumable(config: Config, run_dir: pathlib.Path) -> bool:
 
 def manager(run_dir: pathlib.Path) -> ocp.CheckpointManager:
     options = ocp.CheckpointManagerOptions(max_to_keep=2, create=True)  # each can take GBs (replay, envs)
-    return ocp.CheckpointManager(pathlib.Path(run_dir).absolute() / "checkpoints", options=options)
+    # the handler named here, not on the first save or restore, so that a checkpoint's metadata
+    # (its leaves' shapes) can be read before any of its arrays
+    return ocp.CheckpointManager(
+        pathlib.Path(run_dir).absolute() / "checkpoints", options=options, item_handlers=ocp.StandardCheckpointHandler()
+    )
 
 
 def _fill_empty(tree):
@@ -106,15 +110,18 @@ def restore(mngr: ocp.CheckpointManager, like):
     if step is None:
         raise FileNotFoundError(f"{mngr.directory}: no complete checkpoint to restore")
     abstract = jax.tree.map(ocp.utils.to_shape_dtype_struct, _fill_empty(like))
-    try:
-        restored = mngr.restore(step, args=ocp.args.StandardRestore(abstract))
-    except Exception as err:  # noqa: BLE001 (orbax and tensorstore raise plain Exceptions on bad data)
-        reason = _shape_mismatch(mngr, step, abstract)
-        if reason is None:
+    # shapes first, from the saved metadata: on a mismatch orbax would read the arrays (GBs with a
+    # replay buffer) and abandon its reads half done
+    reason = _shape_mismatch(mngr, step, abstract)
+    if reason is None:
+        try:
+            restored = mngr.restore(step, args=ocp.args.StandardRestore(abstract))
+            return jax.tree.map(lambda saved, x: jnp.zeros(x.shape, x.dtype) if x.size == 0 else saved, restored, like)
+        except Exception as err:  # noqa: BLE001 (orbax and tensorstore raise plain Exceptions on bad data)
             reason = str(err).strip().splitlines()[0][:300] if str(err).strip() else type(err).__name__
-        where = f"{mngr.directory}: checkpoint {step}"
-        raise ValueError(f"{where} does not match this model or is corrupt ({reason})") from None
-    return jax.tree.map(lambda saved, x: jnp.zeros(x.shape, x.dtype) if x.size == 0 else saved, restored, like)
+    raise ValueError(
+        f"{mngr.directory}: checkpoint {step} does not match this model or is corrupt ({reason})"
+    ) from None
 
 
 def _leaf_names(tree) -> dict[str, tuple]:

@@ -2,6 +2,7 @@
 
 import csv
 import dataclasses
+import gc
 import json
 import os
 import pathlib
@@ -420,8 +421,10 @@ def test_fresh_restored_and_updated_states_share_one_compiled_update(tmp_path):
     assert update._cache_size() == 1
 
 
-def test_checkpoint_of_another_model_is_refused(tmp_path):
+def test_checkpoint_of_another_model_is_refused(tmp_path, monkeypatch):
     train.run(TINY, tmp_path / "run", resume=False, max_updates=1)
+    abandoned = []  # orbax reads begun and dropped (a refusal after reading arrays) end up here
+    monkeypatch.setattr(sys, "unraisablehook", abandoned.append)
     other = dataclasses.replace(TINY, policy=PolicyConfig(kind="nervenet", hidden=8, steps=1))
     learner = train.build(other)
     with pytest.raises(ValueError, match="does not match this model"):
@@ -429,6 +432,8 @@ def test_checkpoint_of_another_model_is_refused(tmp_path):
     pooled = train.build(dataclasses.replace(TINY, ppo=dataclasses.replace(TINY.ppo, obs_norm="feature")))
     with pytest.raises(ValueError, match="does not match this model.*normalizer"):
         checkpoint.restore(checkpoint.manager(tmp_path / "run"), pooled.init(jax.random.PRNGKey(0)))
+    gc.collect()
+    assert not abandoned, "a mismatched shape is refused from the checkpoint's metadata, before any array is read"
     with pytest.raises(FileNotFoundError, match="no config.json"):
         checkpoint.read_config(tmp_path / "nothing")
 
