@@ -116,9 +116,10 @@ def restore(mngr: ocp.CheckpointManager, like):
     if reason is None:
         try:
             restored = mngr.restore(step, args=ocp.args.StandardRestore(abstract))
-            return jax.tree.map(lambda saved, x: jnp.zeros(x.shape, x.dtype) if x.size == 0 else saved, restored, like)
         except Exception as err:  # noqa: BLE001 (orbax and tensorstore raise plain Exceptions on bad data)
             reason = str(err).strip().splitlines()[0][:300] if str(err).strip() else type(err).__name__
+        else:
+            return jax.tree.map(lambda saved, x: jnp.zeros(x.shape, x.dtype) if x.size == 0 else saved, restored, like)
     raise ValueError(
         f"{mngr.directory}: checkpoint {step} does not match this model or is corrupt ({reason})"
     ) from None
